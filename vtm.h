@@ -123,6 +123,19 @@ struct Options {
   // Seed of every random choice (initial jitter, samples): the same input,
   // options and seed give the same mesh, bit for bit.
   uint64_t seed = 1;
+  // Selective optimisation (paper §3.6): once 90% of the vertices move
+  // less than selective_move edge lengths per iteration (0.02 is a good
+  // value), update only the vertices of tets with radius ratio below 0.3
+  // and their neighbours. Off (0) by default: it saves little here (the
+  // Delaunay is rebuilt whole anyway) and the frozen vertices cost some
+  // mean quality (README, "The tricks").
+  double selective_move = 0;
+  // Teleportation (paper §3.6): every teleport_every iterations of the
+  // final stage (after boundary balancing, up to 80% of them), move the
+  // interior vertices with the smallest Voronoi cells relative to the sizing
+  // to the centroids of the worst interior tets (radius ratio below 0.3),
+  // at most max(1, N / 1000) at a time. 0 turns it off.
+  int teleport_every = 0;
   // After the optimisation, move the vertices of the remaining slivers
   // (inside tets with radius ratio below 0.3) to nearby positions that
   // improve their worst tet; boundary vertices move in their tangent plane.
@@ -157,13 +170,16 @@ struct MeshInfo {
   std::vector<std::string> repairs;       // what was fixed in the input
   size_t crease_edges = 0, corners = 0;
   size_t surface_samples = 0, crease_samples = 0;
-  double lfs_min = 0, lfs_median = 0, lfs_max = 0;
+  double lfs_min = 0, lfs_median = 0, lfs_max = 0;  // 0 when uniform (K = 0: not needed)
   int grid[3] = {0, 0, 0};                // sizing grid nodes
   double edge_scale = 0;                  // target edge length = edge_scale * mu(x)
   int iterations = 0;                     // optimisation iterations run
   // The optimisation's time split, summed over its iterations.
   double seconds_delaunay = 0, seconds_quadrature = 0, seconds_update = 0;
   double last_move = 0;                   // largest relative move of the last one
+  int selective_from = 0;                 // first selective iteration (0: none)
+  size_t teleported = 0;                  // vertices teleported, all rounds
+  size_t vertex_updates = 0, sample_walks = 0;  // work done, summed over iterations
   size_t dropped_vertices = 0;            // unused after extraction
   size_t slivers_before = 0, slivers_after = 0, sliver_moves = 0;  // sliver removal
   std::vector<std::pair<std::string, double>> seconds;  // per phase, in order

@@ -7,6 +7,7 @@
 // Usage:
 //   bench_mesh [--models DIR] [--only MODEL] [--quick] [--repeat R] [--no-cgal]
 //   bench_mesh --scale [--scale-max N] [--models DIR] [--repeat R]
+//   bench_mesh --tricks [--only MODEL] [--models DIR] [--repeat R]
 //
 //   --models DIR   where fandisk.off, joint.off and bunny00.off are
 //                  (default /tmp/models; they come from CGAL's data,
@@ -22,6 +23,10 @@
 //                  Delaunay, quadrature and vertex updates, the extraction,
 //                  the total and the peak memory
 //   --scale-max N  the largest size of --scale (default 1e5; 1e6 adds 10^6)
+//   --tricks       vtm alone on each model (or --only's), once with the
+//                  defaults, then with one trick of §3.6 changed at a time:
+//                  refinement, selective optimisation, sliver removal off,
+//                  teleportation on, one thread; quality and time side by side
 //   --cgal-edge E, --cgal-distance D, --cgal-manifold
 //                  CGAL's criteria: edge_size = E s (default 1), facet_distance
 //                  = D s (default 0.1), and make_mesh_3's manifold() option
@@ -109,6 +114,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -316,7 +322,9 @@ void fill_quality(const vtm::TetMesh& mesh, const vtm::Surface& input, Run& r) {
 
 // ---- vtm -------------------------------------------------------------------
 
-void run_vtm(const std::string& path, size_t n, double gradation, bool quality, Run& r) {
+// tweak (may be empty) changes the options after vertices and gradation.
+void run_vtm(const std::string& path, size_t n, double gradation, bool quality, Run& r,
+             const std::function<void(vtm::Options&)>& tweak = {}) {
   const Marker m = start();
   const Clock::time_point t0 = Clock::now();
   vtm::Surface surface = vtm::read_surface(path);
@@ -324,6 +332,7 @@ void run_vtm(const std::string& path, size_t n, double gradation, bool quality, 
   vtm::Options o;
   o.vertices = n;
   o.gradation = gradation;
+  if (tweak) tweak(o);
   vtm::MeshInfo info;
   vtm::TetMesh mesh = vtm::mesh(surface, o, &info);
   stop(m, r);
@@ -686,7 +695,7 @@ void print_summary(const std::vector<Summary>& all, bool no_cgal) {
                "bench_mesh: %s\n"
                "usage: bench_mesh [--models DIR] [--only torus|fandisk|joint|bunny00] [--quick]\n"
                "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] [--cgal-manifold]\n"
-               "                  [--scale [--scale-max N]]\n",
+               "                  [--scale [--scale-max N]] [--tricks]\n",
                msg);
   std::exit(64);
 }
@@ -741,11 +750,60 @@ int run_scale(const std::string& dir, double max_n, int repeat) {
   return failed ? 70 : 0;
 }
 
+// --tricks: each trick of §3.6 (and the threads) switched off, or on when it
+// is off by default, one at a time, on each model; vtm only.
+int run_tricks(const std::vector<Model>& models, const std::string& only, int repeat) {
+  struct Variant {
+    const char* name;
+    std::function<void(vtm::Options&)> tweak;
+  };
+  const std::vector<Variant> variants = {
+      {"defaults", {}},
+      {"no refinement", [](vtm::Options& o) { o.refinement = false; }},
+      {"no selective", [](vtm::Options& o) { o.selective_move = 0; }},
+      {"no sliver removal", [](vtm::Options& o) { o.sliver_removal = false; }},
+      {"+ teleport every 5", [](vtm::Options& o) { o.teleport_every = 5; }},
+      {"1 thread", [](vtm::Options& o) { o.threads = 1; }},
+  };
+  std::printf("bench_mesh --tricks: vtm %s, one trick changed at a time; median of %d run(s)\n", vtm::version(),
+              repeat);
+  std::printf("%-8s %-20s %13s %7s %7s %9s %8s %8s %8s %7s\n", "model", "variant", "rr min/mean", "dih min",
+              "<0.25", "dist %", "optimise", "slivers", "total", "/dflt");
+  bool failed = false;
+  for (const Model& m : models) {
+    if (!only.empty() && only != m.name) continue;
+    if (!file_exists(m.path)) {
+      std::printf("%-8s skipped, %s is absent\n", m.name, m.path.c_str());
+      continue;
+    }
+    double base = 0;
+    for (const Variant& v : variants) {
+      std::vector<Run> runs;
+      for (int k = 0; k < repeat; ++k)
+        runs.push_back(in_child([&](Run& r) { run_vtm(m.path, m.n, m.gradation, true, r, v.tweak); }));
+      const Run r = combine(runs);
+      if (!r.ok) {
+        std::printf("%-8s %-20s FAILED: %s\n", m.name, v.name, r.error);
+        failed = true;
+        continue;
+      }
+      if (base == 0) base = r.total;
+      std::printf("%-8s %-20s %6.3f/%6.4f %7.2f %7.0f %9.4f %8.3f %8.3f %8.3f %7.2f%s\n", m.name, v.name, r.rr_min,
+                  r.rr_mean, r.dih_min, r.slivers, r.dist_mean, r.phase("optimise"), r.phase("slivers"), r.total,
+                  r.total / base, r.problems > 0 ? "  INVALID" : "");
+    }
+  }
+  std::printf("(total: wall seconds from reading the file to the extracted mesh; /dflt: total over the\n"
+              " defaults' total; <0.25: tets with radius ratio below 0.25; dist: mean distance between the\n"
+              " mesh boundary and the input, %% of the bounding-box diagonal)\n");
+  return failed ? 70 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string dir = "/tmp/models", only;
-  bool quick = false, no_cgal = false, scale = false;
+  bool quick = false, no_cgal = false, scale = false, tricks = false;
   int repeat = 1;
   double scale_max = 1e5;
   for (int i = 1; i < argc; ++i) {
@@ -759,6 +817,7 @@ int main(int argc, char** argv) {
     else if (a == "--quick") quick = true;
     else if (a == "--no-cgal") no_cgal = true;
     else if (a == "--scale") scale = true;
+    else if (a == "--tricks") tricks = true;
     else if (a == "--cgal-manifold") g_cgal.manifold = true;
     else if (a == "--cgal-edge" || a == "--cgal-distance") {
       const std::string v = value();
@@ -782,7 +841,7 @@ int main(int argc, char** argv) {
     } else if (a == "-h" || a == "--help") {
       std::printf("usage: bench_mesh [--models DIR] [--only torus|fandisk|joint|bunny00] [--quick]\n"
                   "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] [--cgal-manifold]\n"
-               "                  [--scale [--scale-max N]]\n"
+                  "                  [--scale [--scale-max N]] [--tricks]\n"
                   "(details: the comment at the top of bench/bench_mesh.cpp)\n");
       return 0;
     } else
@@ -819,6 +878,15 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_mesh: %s\n", e.what());
       return 73;
     }
+  }
+
+  if (tricks) {
+    const int rc = run_tricks(models, only, repeat);
+    if (!tmpdir.empty()) {
+      std::remove(models[0].path.c_str());
+      rmdir(tmpdir.c_str());
+    }
+    return rc;
   }
 
   std::printf("bench_mesh: vtm %s against CGAL %s Mesh_3 (make_mesh_3 + odt + perturb + exude), %d run(s) each%s\n",

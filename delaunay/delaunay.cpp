@@ -726,14 +726,26 @@ void Delaunay::vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>&
       for (int j = 0; j < 4; ++j)
         if (i != j) adj[fill[v[i]]++] = v[j];
   }
-  // Each edge was listed once per tet around it: keep it once.
+  // Each edge was listed once per tet around it (some 5 times): keep the
+  // first copy (a stamp per neighbour), then sort the short list.
+  std::vector<uint32_t> stamp(n, kNone);
   size_t out = 0;
   for (size_t v = 0; v < n; ++v) {
     const size_t b = start[v], e = start[v + 1];
-    std::sort(adj.begin() + long(b), adj.begin() + long(e));
     start[v] = uint32_t(out);
-    for (size_t i = b; i < e; ++i)
-      if (i == b || adj[i] != adj[i - 1]) adj[out++] = adj[i];
+    const size_t first = out;
+    for (size_t i = b; i < e; ++i) {
+      const uint32_t u = adj[i];
+      if (stamp[u] == uint32_t(v)) continue;
+      stamp[u] = uint32_t(v);
+      // Insertion into the sorted run adj[first, out).
+      size_t k = out++;
+      while (k > first && adj[k - 1] > u) {
+        adj[k] = adj[k - 1];
+        --k;
+      }
+      adj[k] = u;
+    }
   }
   start[n] = uint32_t(out);
   adj.resize(out);

@@ -103,6 +103,15 @@ TEST_CASE("vtm mesh: exit codes, and a failed run leaves the old output alone") 
   CHECK(run_vtm("mesh " + torus + " -o x.mesh -k -1").exit_code == 64);
   CHECK(run_vtm("mesh " + torus + " -o x.mesh -n many").exit_code == 64);
   CHECK(run_vtm("mesh " + dir + "/missing.off -o x.mesh").exit_code == 66);
+  CHECK(run_vtm("mesh " + torus + " -o x.mesh --teleport-every -1").exit_code == 64);
+  CHECK(run_vtm("mesh " + torus + " -o x.mesh --selective -0.1").exit_code == 64);
+  CHECK(run_vtm("mesh " + torus + " -o x.mesh --threads many").exit_code == 64);
+  // The tricks' switches are taken (and reported).
+  const auto tricks = run_vtm("mesh " + torus + " -n 300 -k 0 --no-refinement --selective 0.5 --teleport-every 2"
+                              " --no-sliver-removal --threads 1 -o " + dir + "/tricks.mesh");
+  CHECK(tricks.exit_code == 0);
+  CHECK(tricks.out.find("selective        from iteration") != std::string::npos);
+  CHECK(tricks.out.find("sliver removal") == std::string::npos);
 
   // Malformed and invalid surfaces: 65, with the file named.
   vtm_test::write_file(dir + "/bad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 zero\n0 0 1\n3 0 1 2\n");

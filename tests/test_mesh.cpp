@@ -244,3 +244,75 @@ TEST_CASE("the tricks of §3.6: each runs, keeps the mesh valid, and does its jo
   CHECK(std::abs(double(flat.num_vertices()) - 1000) <= 10);
   CHECK(flat_info.iterations < with_info.iterations);  // no refinement stages
 }
+
+// Over the tets with no vertex on the boundary: the worst radius ratio and
+// the number below 0.3.
+static std::pair<double, int> interior_quality(const vtm::TetMesh& m) {
+  std::vector<char> on_boundary(m.num_vertices(), 0);
+  for (uint32_t v : vtm::boundary_triangles(m)) on_boundary[v] = 1;
+  double worst = 1;
+  int bad = 0;
+  for (size_t t = 0; t < m.num_tets(); ++t) {
+    const uint32_t* q = &m.tets[4 * t];
+    if (on_boundary[q[0]] || on_boundary[q[1]] || on_boundary[q[2]] || on_boundary[q[3]]) continue;
+    const double r = vtm::tet_radius_ratio(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]],
+                                           &m.points[3 * q[3]]);
+    worst = std::min(worst, r);
+    bad += r < 0.3;
+  }
+  return {worst, bad};
+}
+
+TEST_CASE("selective optimisation: fewer vertex updates, a valid mesh without slivers") {
+  const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
+  vtm::Options o = uniform(1000);
+  o.selective_move = 0;
+  vtm::MeshInfo full_info, sel_info;
+  const vtm::TetMesh full = vtm::mesh(torus, o, &full_info);
+  o.selective_move = 0.05;  // switch early, so the effect is large
+  const vtm::TetMesh sel = vtm::mesh(torus, o, &sel_info);
+  check_valid(sel);
+  CHECK(full_info.selective_from == 0);
+  CHECK(sel_info.selective_from > 0);
+  MESSAGE("vertex updates " << full_info.vertex_updates << " -> " << sel_info.vertex_updates << ", sample walks "
+                            << full_info.sample_walks << " -> " << sel_info.sample_walks << ", mean radius ratio "
+                            << mean_radius_ratio(full) << " -> " << mean_radius_ratio(sel));
+  CHECK(sel_info.vertex_updates < 0.8 * double(full_info.vertex_updates));
+  CHECK(sel_info.sample_walks < full_info.sample_walks);
+  CHECK(std::abs(double(sel.num_vertices()) - 1000) <= 10);
+  vtm::QualityReport q = vtm::quality_report(sel, &torus);
+  CHECK(q.slivers == 0);
+  CHECK(mean_radius_ratio(sel) > 0.86);
+}
+
+TEST_CASE("teleportation: fewer bad interior tets, a better worst one, the budget kept") {
+  // Its effect is small and varies with the seed: judged over four seeds,
+  // with the sliver removal off so that the optimisation's own tets show.
+  const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
+  double worst_off = 1, worst_on = 1;
+  int bad_off = 0, bad_on = 0;
+  for (uint64_t seed : {1, 2, 3, 4}) {
+    vtm::Options o = uniform(1000);
+    o.seed = seed;
+    o.sliver_removal = false;
+    o.teleport_every = 0;
+    vtm::MeshInfo off_info, on_info;
+    const vtm::TetMesh off = vtm::mesh(torus, o, &off_info);
+    o.teleport_every = 2;
+    const vtm::TetMesh on = vtm::mesh(torus, o, &on_info);
+    check_valid(on);
+    CHECK(off_info.teleported == 0);
+    CHECK(on_info.teleported > 0);
+    CHECK(std::abs(double(on.num_vertices()) - double(off.num_vertices())) <= 10);  // the budget is kept
+    const auto [w0, b0] = interior_quality(off);
+    const auto [w1, b1] = interior_quality(on);
+    MESSAGE("seed " << seed << ": interior tets below 0.3 " << b0 << " -> " << b1 << ", worst " << w0 << " -> " << w1
+                    << " (" << on_info.teleported << " teleported)");
+    worst_off = std::min(worst_off, w0);
+    worst_on = std::min(worst_on, w1);
+    bad_off += b0;
+    bad_on += b1;
+  }
+  CHECK(bad_on < bad_off);
+  CHECK(worst_on > worst_off);
+}

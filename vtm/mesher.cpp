@@ -63,6 +63,9 @@ void check_options(const Options& o) {
   if (!(o.feature_angle >= 0 && o.feature_angle < 180))
     throw Error(Error::Code::Usage, "the feature angle must be in [0, 180) degrees");
   if (o.iterations < 0) throw Error(Error::Code::Usage, "the iteration count must be >= 0");
+  if (!(o.selective_move >= 0) || !std::isfinite(o.selective_move))
+    throw Error(Error::Code::Usage, "the selective move threshold must be a finite number >= 0");
+  if (o.teleport_every < 0) throw Error(Error::Code::Usage, "the teleportation period must be >= 0");
   if (!(o.edge_length >= 0) || !std::isfinite(o.edge_length))
     throw Error(Error::Code::Usage, "the edge length must be a finite number > 0");
 }
@@ -88,7 +91,7 @@ std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree) {
   return flags;
 }
 
-Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info) {
+Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info, bool with_lfs) {
   Domain d;
   d.surface = input;
   SurfaceCheckOptions check;
@@ -99,6 +102,7 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   d.features = detect_features(d.surface, options.feature_angle);
   info.crease_edges = d.features.num_edges();
   info.corners = d.features.corners.size();
+  if (!with_lfs) return d;
   LfsOptions lfs_options;
   lfs_options.feature_angle_degrees = options.feature_angle;  // creases as the mesher sees them
   d.lfs.build(d.surface, lfs_options);
@@ -115,6 +119,15 @@ SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, 
                                   std::max(options.max_grid_nodes, size_t(4 * 4 * 4)));
   std::vector<uint8_t> flags = inside_flags(grid, d.tree);
   for (int k = 0; k < 3; ++k) info.grid[k] = grid.n[k];
+  if (!options.sizing && options.gradation == 0) {
+    // K = 0: mu = min_s lfs(s) everywhere, a constant; no marching needed.
+    const std::vector<double>& l = d.lfs.sample_lfs();
+    SizingGrid field;
+    field.grid = grid;
+    field.inside = std::move(flags);
+    field.mu.assign(grid.num_nodes(), l.empty() ? 1.0f : float(*std::min_element(l.begin(), l.end())));
+    return field;
+  }
   if (!options.sizing) {
     BoundarySizes boundary;
     boundary.xyz = d.lfs.samples();
@@ -146,7 +159,8 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   // §3.1-3.2: the input boundary, validated and repaired; its sharp
   // features and local feature size.
   report(options, "surface");
-  const Domain domain = prepare_domain(input, options, info);
+  // A uniform field (K = 0) is a constant whatever the lfs: skip it.
+  const Domain domain = prepare_domain(input, options, info, options.sizing || options.gradation > 0);
   const AabbTree& tree = domain.tree;
   const Surface& surface = domain.surface;
   const Features& features = domain.features;
@@ -219,6 +233,8 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   odt.tolerance = options.tolerance;
   odt.threads = options.threads;
   odt.mu_thread_safe = !options.sizing;
+  odt.selective_move = options.selective_move;
+  odt.teleport_every = options.teleport_every;
   {
     // The budget's edge length in units of mu: n = sqrt(2) * mass / scale^3.
     double mass = 0;
@@ -240,6 +256,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   vtm_delaunay::Delaunay dt;
   std::vector<OdtIteration> record;
   std::vector<uint8_t> kinds;  // of every vertex at the last iteration
+  std::vector<uint32_t> owners;  // each quadrature sample's nearest vertex, from stage to stage
   try {
     if (options.iterations > 0) {
       for (size_t stage = 0; stage < stages.size(); ++stage) {
@@ -247,10 +264,12 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
         OdtOptions o = odt;
         o.edge_scale = odt.edge_scale * std::cbrt(double(n) / double(stages[stage]));
         o.max_iterations = last ? final_iterations : options.refinement_iterations;
+        o.selective_move = last ? options.selective_move : 0;
+        o.teleport_every = last ? options.teleport_every : 0;
         if (!last) o.balance_every = 0;
         const int done = int(record.size());
         o.on_iteration = [&](int iteration, double move) { return odt.on_iteration(done + iteration, move); };
-        std::vector<OdtIteration> r = optimize(points, boundary, mu, o, dt, last ? &kinds : nullptr);
+        std::vector<OdtIteration> r = optimize(points, boundary, mu, o, dt, last ? &kinds : nullptr, &owners);
         record.insert(record.end(), r.begin(), r.end());
         if (!last) {
           const std::vector<double> sites = refinement_sites(dt, points, mu, tree, stages[stage + 1] - points.size() / 3);
@@ -265,7 +284,12 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     throw Error(Error::Code::Internal, std::string("Delaunay: ") + e.what());
   }
   info.iterations = int(record.size());
-  for (const OdtIteration& it : record) {
+  for (size_t i = 0; i < record.size(); ++i) {
+    const OdtIteration& it = record[i];
+    if (it.selective && info.selective_from == 0) info.selective_from = int(i + 1);
+    info.teleported += it.teleported;
+    info.vertex_updates += it.updated;
+    info.sample_walks += it.walks;
     info.seconds_delaunay += it.seconds_delaunay;
     info.seconds_quadrature += it.seconds_quadrature;
     info.seconds_update += it.seconds_update;
@@ -278,6 +302,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     report(options, "slivers");
     SliverOptions so;
     so.seed = options.seed;
+    so.threads = odt.mu_thread_safe ? options.threads : 1;
     const SliverStats ss = remove_slivers(points, kinds, dt, tree, mu, odt.edge_scale, so);
     info.slivers_before = ss.slivers_before;
     info.slivers_after = ss.slivers_after;

@@ -20,10 +20,11 @@ struct Domain {
   LocalFeatureSize lfs;   // control mesh, poles, lfs
 };
 
-// Validates and repairs the surface, finds its features and builds the lfs.
-// Fills info's repairs, crease/corner counts and lfs figures.
+// Validates and repairs the surface, finds its features and builds the lfs
+// (unless with_lfs is false: then domain.lfs stays empty and info's lfs
+// figures 0). Fills info's repairs, crease/corner counts and lfs figures.
 // Errors: Error(BadInput) naming the first offending element.
-Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info);
+Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info, bool with_lfs = true);
 
 // Inside flags of every node of grid g (1 inside the domain), by exact ray
 // parity along the grid's x-lines (inside_line).
@@ -31,7 +32,8 @@ std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree);
 
 // The sizing field on a grid sized for `budget` vertices: fast marching
 // from the lfs samples with options.gradation, or options.sizing sampled at
-// the nodes. Fills info.grid.
+// the nodes; with gradation 0 the constant min lfs (1 if domain.lfs is
+// empty). Fills info.grid.
 SizingGrid build_sizing(const Domain& domain, const Options& options, size_t budget, MeshInfo& info);
 
 }  // namespace vtm

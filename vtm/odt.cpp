@@ -1,13 +1,15 @@
 // Compiled as part of vtm.cpp. The ODT / CCVT minimisation loop (§3.5).
 #include "odt.h"
 
-#include <chrono>
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 
 #include "inside.h"
 #include "kdtree.h"
 #include "parallel.h"
+#include "quality.h"
 
 namespace vtm {
 
@@ -173,6 +175,52 @@ std::vector<uint32_t> plan_balance(const vtm_delaunay::Delaunay& dt, const std::
   return plan;
 }
 
+// Where a tet stands, for the quality-driven tricks.
+// A cap has four boundary vertices and its centroid inside: on a curved
+// boundary such tets are flat by nature, and the extraction peels most.
+enum TetClass : uint8_t { kInteriorTet = 0, kMixedTet = 1, kCapTet = 2, kOutsideTet = 3 };
+
+// Teleportation (see OdtOptions): pairs (vertex, destination tet). The
+// interior vertices with the smallest cells relative to mu (cell[v], the sum
+// of the weights |T| / mu^3 of its tets), smallest first, go to the interior
+// tets of worst radius ratio below options.teleport_ratio, worst first; no
+// vertex of a destination moves, and each destination gets one vertex.
+std::vector<uint32_t> plan_teleport(const vtm_delaunay::Delaunay& dt, const std::vector<double>& cell,
+                                    const std::vector<uint8_t>& interior_vertex,
+                                    const std::vector<double>& tet_rr, const std::vector<uint8_t>& tet_class,
+                                    const OdtOptions& options) {
+  const size_t n = cell.size();
+  std::vector<std::pair<double, uint32_t>> bad;
+  const uint32_t slots = uint32_t(dt.num_tet_slots());
+  for (uint32_t t = 0; t < slots; ++t)
+    if (dt.is_finite(t) && tet_class[t] == kInteriorTet && tet_rr[t] < options.teleport_ratio)
+      bad.emplace_back(tet_rr[t], t);
+  if (bad.empty()) return {};
+  std::sort(bad.begin(), bad.end());  // by ratio, then slot
+  std::vector<uint32_t> sources;
+  for (size_t v = 0; v < n; ++v)
+    if (interior_vertex[v] && cell[v] > 0) sources.push_back(uint32_t(v));
+  std::stable_sort(sources.begin(), sources.end(), [&](uint32_t a, uint32_t b) { return cell[a] < cell[b]; });
+  const size_t most = std::max<size_t>(1, n / 1000);
+  std::vector<uint8_t> blocked(n, 0);  // 1: vertex of a destination, 2: moving
+  std::vector<uint32_t> plan;
+  size_t next = 0;
+  for (const auto& [ratio, t] : bad) {
+    if (plan.size() / 2 >= most) break;
+    const auto q = dt.tet_vertices(t);
+    bool usable = true;
+    for (uint32_t v : q) usable &= blocked[v] != 2;
+    if (!usable) continue;
+    for (uint32_t v : q) blocked[v] = 1;
+    while (next < sources.size() && blocked[sources[next]]) ++next;
+    if (next == sources.size()) break;
+    blocked[sources[next]] = 2;
+    plan.push_back(sources[next]);
+    plan.push_back(t);
+  }
+  return plan;
+}
+
 }  // namespace
 
 OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, const AabbTree& tree,
@@ -205,7 +253,8 @@ OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, con
 
 std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundary& boundary,
                                    const SizingFunction& mu, const OdtOptions& options,
-                                   vtm_delaunay::Delaunay& dt, std::vector<uint8_t>* kinds) {
+                                   vtm_delaunay::Delaunay& dt, std::vector<uint8_t>* kinds,
+                                   std::vector<uint32_t>* sample_owners) {
   using clock = std::chrono::steady_clock;
   const size_t n = points.size() / 3;
   std::vector<OdtIteration> record;
@@ -229,9 +278,14 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
   std::vector<double> next(3 * n);
   // Per quadrature sample (surface, then crease): its nearest vertex.
   std::vector<uint32_t> owner(boundary.surface_weights.size() + boundary.crease_weights.size(), 0);
+  const bool start_owners = sample_owners && sample_owners->size() == owner.size();
+  if (start_owners)
+    for (size_t s = 0; s < owner.size(); ++s) owner[s] = std::min<uint32_t>((*sample_owners)[s], uint32_t(n - 1));
   std::vector<uint32_t> corner_owner(boundary.corners.size() / 3, 0);
   std::vector<float> slack(owner.size(), -1.0f);  // see the owner pass
-  double last_move = INFINITY;                     // largest move of the last iteration (absolute)
+  // The quadrature's skip rule (see the owner pass): the moves of the last
+  // iteration; all but the largest 1% (the jumpers) are within step_bound.
+  double step_bound = INFINITY;
   VertexGraph graph;
   // Moves are measured in target edge lengths (edge_scale * mu).
   const double edge_unit = options.edge_scale > 0 ? options.edge_scale : 1.0;
@@ -241,9 +295,17 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
   const unsigned mu_threads = options.mu_thread_safe ? threads : 1;
   std::vector<double> tet_center, tet_weight;
   std::vector<uint8_t> tet_inside;
+  // Selective optimisation and teleportation: per tet its radius ratio and
+  // class; per vertex whether it moved at the last iteration.
+  bool selective = false;
+  std::vector<double> tet_rr, move(n), step(n);
+  std::vector<float> near_step(n);
+  std::vector<uint8_t> tet_class, jumped(n, 1), dirty(n), seed(n), active(n), interior_vertex(n);
+  const int teleport_last = int(options.teleport_until * options.max_iterations);
 
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     OdtIteration it;
+    it.selective = selective;
     auto t0 = clock::now();
     if (iteration == 1) {
       dt.build(points.data(), n);
@@ -259,28 +321,53 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     std::fill(pin.begin(), pin.end(), -1);
     {
       // The first iteration finds each sample's nearest vertex with a
-      // kd-tree; later ones walk from the last answer in the Delaunay graph,
-      // which moves little between iterations.
-      PointTree tree(points.data(), iteration == 1 ? n : 0);
+      // kd-tree (or walks from the owners given, e.g. those of the last
+      // refinement stage: its vertices are still there, same numbers);
+      // later ones walk from the last answer in the Delaunay graph, which
+      // moves little between iterations.
+      const bool use_tree = iteration == 1 && !start_owners;
+      PointTree tree(points.data(), use_tree ? n : 0);
       graph.build(dt);
+      // Dirty: a jumper or a (new) Delaunay neighbour of one. Near the
+      // others, the largest move around each vertex bounds how fast its
+      // samples' leads can shrink.
+      for (size_t v = 0; v < n; ++v) {
+        uint8_t d = jumped[v];
+        float m = float(step[v]);
+        for (uint32_t i = graph.start[v]; i < graph.start[v + 1]; ++i) {
+          d |= jumped[graph.adj[i]];
+          m = std::max(m, float(step[graph.adj[i]]));
+        }
+        dirty[v] = d;
+        near_step[v] = m * (1 + 1e-6f);  // rounded up, as the slack is down
+      }
+      std::atomic<size_t> walks{0};
       const size_t ns = boundary.surface_weights.size(), nc = boundary.crease_weights.size();
       // Owners in parallel (each sample its own slot), sums in order. A
       // sample whose nearest vertex led the second nearest by more than
       // twice the moves made since is still its owner: no walk needed
-      // (slack = half that lead, less the largest move of each iteration;
-      // after a balancing round, whose vertices jump, every sample walks).
+      // (slack = half that lead, less at each iteration the largest move
+      // among its owner and the owner's neighbours, which are the vertices
+      // that can come near first). The few vertices that moved more than
+      // step_bound (the jumpers: flips between boundary and interior,
+      // balancing, teleports) can take or lose samples around their old
+      // and new places: the samples of the jumpers and of their new
+      // neighbours walk. (A sample that a vertex farther away takes keeps
+      // its old owner until its slack runs out: a rare, bounded error of
+      // the quadrature, not of the mesh.)
       parallel_for(ns + nc, threads, 4096, [&](size_t begin, size_t end) {
         for (size_t s = begin; s < end; ++s) {
           const double* p = s < ns ? &boundary.surface_points[3 * s] : &boundary.crease_points[3 * (s - ns)];
-          if (iteration == 1) {
+          if (use_tree) {
             owner[s] = tree.nearest(p);
             slack[s] = -1;
             continue;
           }
-          if (slack[s] > 0) {
-            slack[s] -= float(last_move);
+          if (iteration > 1 && !dirty[owner[s]] && slack[s] > 0) {
+            slack[s] -= near_step[owner[s]];
             if (slack[s] > 0) continue;
           }
+          walks.fetch_add(1, std::memory_order_relaxed);
           double second2 = INFINITY;
           owner[s] = walk_to_nearest(graph, points.data(), p, owner[s], &second2);
           const double first = std::sqrt(distance2(&points[3 * size_t(owner[s])], p));
@@ -288,6 +375,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
           slack[s] = std::isfinite(second2) ? float(0.5 * (std::sqrt(second2) - first) * (1 - 1e-6)) : -1.0f;
         }
       });
+      it.walks = use_tree ? ns + nc : walks.load();
       std::fill(area.begin(), area.end(), 0.0);
       std::fill(normal_sum.begin(), normal_sum.end(), 0.0);
       for (size_t s = 0; s < ns; ++s) {
@@ -357,6 +445,13 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     tet_center.resize(3 * size_t(slots));
     tet_weight.resize(slots);
     tet_inside.resize(slots);
+    const bool teleport_now = options.teleport_every > 0 && iteration > balance_last &&
+                              iteration % options.teleport_every == 0 && iteration <= teleport_last;
+    const bool need_rr = selective || teleport_now;
+    if (need_rr) {
+      tet_rr.resize(slots);
+      tet_class.resize(slots);
+    }
     parallel_for(slots, mu_threads, 2048, [&](size_t begin, size_t end) {
       for (size_t t = begin; t < end; ++t) {
         tet_weight[t] = 0;
@@ -380,13 +475,21 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
         const double m = mu(g);
         tet_weight[t] = volume / (m * m * m);
         tet_inside[t] = 0;
-        if (bmode) {
+        if (bmode || need_rr) {
           // Inside tets: those with an interior vertex, or whose centroid is
           // inside the domain.
           int on_boundary = 0;
           for (int k = 0; k < 4; ++k)
             on_boundary += surface[4 * size_t(v[k]) + 3] > 0 || crease[4 * size_t(v[k]) + 3] > 0 || pin[v[k]] >= 0;
-          tet_inside[t] = on_boundary > 0 && (on_boundary < 4 || inside(*boundary.tree, g));
+          const bool in = on_boundary < 4 || inside(*boundary.tree, g);
+          tet_inside[t] = bmode && on_boundary > 0 && in;
+          if (need_rr) {
+            tet_class[t] = on_boundary == 0 ? kInteriorTet
+                           : on_boundary < 4 ? kMixedTet
+                           : in              ? kCapTet
+                                             : kOutsideTet;
+            tet_rr[t] = tet_radius_ratio(a, b, c, d);
+          }
         }
       }
     });
@@ -404,15 +507,50 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     std::vector<uint32_t> teleport;  // vertex, then its destination tet
     if (balance) teleport = plan_balance(dt, points, area, crease, pin, mu, *boundary.tree, options);
     it.balanced = teleport.size() / 2;
+    if (teleport_now) {
+      for (size_t v = 0; v < n; ++v)
+        interior_vertex[v] = pin[v] < 0 && crease[4 * v + 3] == 0 && surface[4 * v + 3] == 0;
+      std::vector<double> cell(n);
+      for (size_t v = 0; v < n; ++v) cell[v] = interior[4 * v + 3];
+      const std::vector<uint32_t> extra = plan_teleport(dt, cell, interior_vertex, tet_rr, tet_class, options);
+      it.teleported = extra.size() / 2;
+      teleport.insert(teleport.end(), extra.begin(), extra.end());
+    }
+    // Selective: the vertices of the bad inside tets and their neighbours.
+    if (selective) {
+      std::fill(seed.begin(), seed.end(), 0);
+      for (uint32_t t = 0; t < slots; ++t)
+        if (tet_weight[t] != 0 && tet_class[t] <= kMixedTet && tet_rr[t] < options.selective_ratio)
+          for (uint32_t v : dt.tet_vertices(t)) seed[v] = 1;
+      for (size_t v = 0; v < n; ++v) {
+        uint8_t a = seed[v];
+        for (uint32_t i = graph.start[v]; i < graph.start[v + 1] && !a; ++i) a = seed[graph.adj[i]];
+        active[v] = a;
+      }
+    }
 
+    auto next_to_boundary = [&](size_t v) {
+      for (uint32_t i = graph.start[v]; i < graph.start[v + 1]; ++i) {
+        const uint32_t u = graph.adj[i];
+        if (pin[u] >= 0 || surface[4 * size_t(u) + 3] > 0 || crease[4 * size_t(u) + 3] > 0) return true;
+      }
+      return false;
+    };
     // Moves: corners, then creases, then the surface, then the interior.
-    double max_move = 0, largest = 0;
+    // In parallel, each vertex its own slots; the counts follow in order.
+    double max_move = 0;
     if (kinds) kinds->resize(n);
-    for (size_t v = 0; v < n; ++v) {
+    parallel_for(n, mu_threads, 1024, [&](size_t begin, size_t end) {
+    for (size_t v = begin; v < end; ++v) {
       const double* old = &points[3 * v];
       double* p = &next[3 * v];
       const double* acc = nullptr;
-      if (pin[v] >= 0) {
+      // Selective: a vertex away from every bad tet stays (a pinned one is
+      // always placed: its corner may have changed hands).
+      const bool update = !selective || active[v] || pin[v] >= 0;
+      if (!update) {
+        std::copy(old, old + 3, p);
+      } else if (pin[v] >= 0) {
         std::copy(&boundary.corners[3 * size_t(pin[v])], &boundary.corners[3 * size_t(pin[v])] + 3, p);
       } else if (crease[4 * v + 3] > 0) {
         acc = &crease[4 * v];
@@ -421,7 +559,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       } else if (interior[4 * v + 3] > 0) {
         acc = &interior[4 * v];
       }
-      if (pin[v] < 0) {
+      if (update && pin[v] < 0) {
         if (bmode && acc == &crease[4 * v] && inner[4 * v + 3] > 0 && crease_edge[3 * v] != vtm_delaunay::kNone) {
           double q[3];
           const double a = options.boundary_odt;
@@ -435,13 +573,15 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
           std::copy(c.point, c.point + 3, p);
         } else if (acc) {
           for (int k = 0; k < 3; ++k) p[k] = acc[k] / acc[3];
-          // An interior vertex must stay inside the domain.
-          if (acc == &interior[4 * v] && !inside(*boundary.tree, p)) std::copy(old, old + 3, p);
+          // An interior vertex must stay inside the domain. One with no
+          // boundary neighbour has two layers of Voronoi cells between it
+          // and the surface, more than Eq. 8 moves it: no test needed.
+          if (acc == &interior[4 * v] && next_to_boundary(v) && !inside(*boundary.tree, p))
+            std::copy(old, old + 3, p);
         } else {
           std::copy(old, old + 3, p);
         }
       }
-      if (pin[v] >= 0 || crease[4 * v + 3] > 0 || surface[4 * v + 3] > 0) ++it.boundary;
       if (kinds) {
         (*kinds)[v] = pin[v] >= 0 ? kCornerVertex
                       : crease[4 * v + 3] > 0 ? kCreaseVertex
@@ -450,18 +590,38 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       }
       const double d = std::sqrt((p[0] - old[0]) * (p[0] - old[0]) + (p[1] - old[1]) * (p[1] - old[1]) +
                                  (p[2] - old[2]) * (p[2] - old[2]));
-      max_move = std::max(max_move, d / (edge_unit * mu(p)));
-      largest = std::max(largest, d);
+      move[v] = d / (edge_unit * mu(p));
+      step[v] = d;
     }
-    last_move = teleport.empty() ? largest : INFINITY;
+    });
+    for (size_t v = 0; v < n; ++v) {
+      it.updated += !selective || active[v] || pin[v] >= 0;
+      it.boundary += pin[v] >= 0 || crease[4 * v + 3] > 0 || surface[4 * v + 3] > 0;
+      max_move = std::max(max_move, move[v]);
+    }
+    {
+      std::vector<double> sorted(move);
+      std::nth_element(sorted.begin(), sorted.begin() + ptrdiff_t(9 * n / 10), sorted.end());
+      it.p90_move = n > 0 ? sorted[9 * n / 10] : 0;
+    }
+    {
+      std::vector<double> sorted(step);
+      const size_t rank = std::min(n - 1, n - n / 100 - 1);
+      std::nth_element(sorted.begin(), sorted.begin() + ptrdiff_t(rank), sorted.end());
+      step_bound = sorted[rank];
+      for (size_t v = 0; v < n; ++v) jumped[v] = step[v] > step_bound;
+    }
     for (size_t i = 0; i < teleport.size(); i += 2) {
       const auto q = dt.tet_vertices(teleport[i + 1]);
       double* p = &next[3 * size_t(teleport[i])];
       for (int k = 0; k < 3; ++k)
         p[k] = 0.25 * (points[3 * size_t(q[0]) + k] + points[3 * size_t(q[1]) + k] +
                        points[3 * size_t(q[2]) + k] + points[3 * size_t(q[3]) + k]);
+      jumped[teleport[i]] = 1;
     }
     points.swap(next);
+    if (!selective && options.selective_move > 0 && iteration > balance_last && it.p90_move < options.selective_move)
+      selective = true;
     it.seconds_update = seconds_since(t0);
     it.max_move = max_move;
     record.push_back(it);
@@ -470,6 +630,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
   }
   // The connectivity of the final positions.
   if (!record.empty()) dt.rebuild(points.data());
+  if (sample_owners) *sample_owners = owner;
   return record;
 }
 

@@ -46,6 +46,24 @@ struct OdtOptions {
   // boundary come out markedly better (torus 1K: mean radius ratio 0.865 ->
   // 0.887). 0 gives the paper's rule.
   double boundary_odt = 0.5;
+  // Selective optimisation (§3.6): once the bulk of the vertices (the 90th
+  // percentile of the moves) moves less than selective_move edge lengths,
+  // and boundary balancing is over, each iteration updates only the
+  // vertices of tets with an interior vertex and radius ratio below
+  // selective_ratio, and
+  // their Delaunay neighbours; the quadrature re-assigns only the samples
+  // of vertices next to one that moved. Off: selective_move = 0.
+  double selective_move = 0;
+  double selective_ratio = 0.3;
+  // Teleportation (§3.6): every teleport_every iterations after boundary
+  // balancing, up to teleport_until (a fraction of max_iterations), the
+  // interior vertices with the smallest Voronoi cells relative to mu (the
+  // densest spots) move to the centroids of the interior tets (four
+  // interior vertices) with the worst radius ratio, if below
+  // teleport_ratio; at most max(1, n / 1000) per round. 0 turns it off.
+  int teleport_every = 0;
+  double teleport_until = 0.8;
+  double teleport_ratio = 0.3;
   // Threads for the data-parallel passes (0: the hardware's, at most 8).
   // The result does not depend on it.
   int threads = 0;
@@ -63,6 +81,11 @@ struct OdtIteration {
   size_t boundary = 0;       // vertices that received boundary samples
   size_t pinned = 0;         // vertices pinned to corners
   size_t balanced = 0;       // boundary vertices moved into the interior
+  size_t teleported = 0;     // vertices teleported to bad interior tets
+  size_t updated = 0;        // vertices whose position was recomputed (all, unless selective)
+  size_t walks = 0;          // quadrature samples that searched their nearest vertex
+  double p90_move = 0;       // 90th percentile of the moves / target edge length
+  bool selective = false;    // a selective iteration
   double seconds_delaunay = 0, seconds_quadrature = 0, seconds_update = 0;
 };
 
@@ -113,10 +136,15 @@ struct VertexGraph {
 enum VertexKind : uint8_t { kInteriorVertex = 0, kSurfaceVertex = 1, kCreaseVertex = 2, kCornerVertex = 3 };
 
 // If kinds is given, it receives the kind of every vertex at the last
-// iteration.
+// iteration. If sample_owners is given, it receives each quadrature
+// sample's nearest vertex at the last iteration; when it comes in with one
+// entry per sample (the owners of an earlier run whose vertices are the
+// first ones of points), the first iteration walks from those instead of
+// searching a kd-tree.
 std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundary& boundary,
                                    const SizingFunction& mu, const OdtOptions& options,
-                                   vtm_delaunay::Delaunay& dt, std::vector<uint8_t>* kinds = nullptr);
+                                   vtm_delaunay::Delaunay& dt, std::vector<uint8_t>* kinds = nullptr,
+                                   std::vector<uint32_t>* sample_owners = nullptr);
 
 // Delaunay refinement (§3.6): where to add `count` vertices. Ranks the
 // finite tets whose circumcenter lies inside the domain by circumradius /

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "inside.h"
+#include "parallel.h"
 #include "quality.h"
 #include "random.h"
 
@@ -16,7 +17,7 @@ namespace {
 
 class Remover {
  public:
-  Remover(std::vector<double>& points, const std::vector<uint8_t>& kinds, const AabbTree& tree,
+  Remover(const std::vector<double>& points, const std::vector<uint8_t>& kinds, const AabbTree& tree,
           const SizingFunction& mu, double edge_scale)
       : points_(points), kinds_(kinds), tree_(tree), mu_(mu), edge_scale_(edge_scale) {}
 
@@ -48,26 +49,48 @@ class Remover {
     return in;
   }
 
-  // The counted tets of the local Delaunay of the ring's points with all
-  // vertices in {v} + 1-ring: (key of the sorted local indices, radius
-  // ratio), sorted by key. False for a degenerate neighbourhood.
-  bool local_tets(const std::vector<uint32_t>& ring, const std::vector<double>& xyz,
-                  std::vector<std::pair<uint64_t, double>>& out) {
-    out.clear();
+  // The local Delaunay of the ring without v (ring[0]), built once per
+  // vertex: each position of v is then one insertion into a copy, much
+  // cheaper than a new triangulation of the whole ring.
+  bool build_without_v(const std::vector<uint32_t>& ring, const std::vector<double>& xyz) {
     try {
-      local_.build(xyz.data(), ring.size());
+      without_v_.build(xyz.data() + 3, ring.size() - 1);
     } catch (const vtm_delaunay::Error&) {
       return false;
     }
+    return true;
+  }
+
+  // The counted tets of the local Delaunay of the ring's points, v at x,
+  // with all vertices in {v} + 1-ring: (key of the sorted ring indices,
+  // radius ratio), sorted by key. False for a degenerate neighbourhood.
+  bool local_tets(const std::vector<uint32_t>& ring, const std::vector<double>& xyz, const double* x,
+                  std::vector<std::pair<uint64_t, double>>& out) {
+    out.clear();
+    local_ = without_v_;
+    uint32_t at;
+    try {
+      at = local_.insert(x);
+    } catch (const vtm_delaunay::Error&) {
+      return false;
+    }
+    if (local_.duplicate_of(at) != at) return false;
+    // Local index j is ring index j + 1; v, inserted last, is ring index 0.
+    const uint32_t v_local = at;
     const uint32_t slots = uint32_t(local_.num_tet_slots());
     for (uint32_t t = 0; t < slots; ++t) {
       if (!local_.is_finite(t)) continue;
       auto q = local_.tet_vertices(t);
-      if (q[0] >= first_ring_ || q[1] >= first_ring_ || q[2] >= first_ring_ || q[3] >= first_ring_) continue;
+      bool near = true;
+      for (uint32_t& j : q) {
+        j = j == v_local ? 0 : j + 1;
+        near &= j < first_ring_;
+      }
+      if (!near) continue;
       const double* p[4];
       uint32_t global[4];
       for (int k = 0; k < 4; ++k) {
-        p[k] = &xyz[3 * size_t(q[k])];
+        p[k] = q[k] == 0 ? x : &xyz[3 * size_t(q[k])];
         global[k] = ring[q[k]];
       }
       if (!counts_cached(global, p)) continue;
@@ -104,8 +127,10 @@ class Remover {
     return worst_cand - worst_base;
   }
 
-  // Tries to move vertex v; returns true if it moved.
-  bool improve(uint32_t v, const VertexGraph& g, uint64_t salt, int directions, const double* away) {
+  // Looks for a better place for vertex v; true if found (in out). The
+  // points are only read. ring() is then v's 2-ring, v first.
+  bool improve(uint32_t v, const VertexGraph& g, uint64_t salt, int directions, const double* away,
+               double out[3]) {
     // The 2-ring (v first, then the 1-ring): moving v re-triangulates its
     // old star and its new one, whose vertices are all in {v} + 1-ring;
     // the 2-ring around them makes that local Delaunay the global one.
@@ -136,8 +161,8 @@ class Remover {
       for (int k = 0; k < 3; ++k) xyz_[3 * r + size_t(k)] = points_[3 * size_t(ring_[r]) + size_t(k)];
 
     cache_.clear();
-    if (!local_tets(ring_, xyz_, base_)) return false;
     const double* p0 = &points_[3 * size_t(v)];
+    if (!build_without_v(ring_, xyz_) || !local_tets(ring_, xyz_, p0, base_)) return false;
     const double step = edge_scale_ * mu_(p0);
     const bool on_surface = kinds_[v] == kSurfaceVertex;
     double normal[3] = {0, 0, 0};
@@ -184,8 +209,7 @@ class Remover {
         } else if (!inside(tree_, q)) {
           continue;
         }
-        for (int k = 0; k < 3; ++k) xyz_[size_t(k)] = q[k];
-        if (!local_tets(ring_, xyz_, cand_)) continue;
+        if (!local_tets(ring_, xyz_, q, cand_)) continue;
         const double w = gain(base_, cand_);
         if (w > best) {
           best = w;
@@ -195,39 +219,55 @@ class Remover {
       if (best > 0) break;  // the smallest step that helps
     }
     if (!(best > 1e-3)) return false;
-    std::copy(best_p, best_p + 3, &points_[3 * size_t(v)]);
+    std::copy(best_p, best_p + 3, out);
     return true;
   }
+  const std::vector<uint32_t>& ring() const { return ring_; }
 
-  // The inside tets of dt below the target, worst first.
-  std::vector<std::pair<double, uint32_t>> slivers(const vtm_delaunay::Delaunay& dt, double target) const {
-    std::vector<std::pair<double, uint32_t>> out;
+  // The judged tets of dt below the target, worst first (ties by slot).
+  std::vector<std::pair<double, uint32_t>> slivers(const vtm_delaunay::Delaunay& dt, double target,
+                                                   unsigned threads) const {
     const uint32_t slots = uint32_t(dt.num_tet_slots());
-    for (uint32_t t = 0; t < slots; ++t) {
-      if (!dt.is_finite(t)) continue;
-      const auto q = dt.tet_vertices(t);
-      const double* p[4];
-      for (int k = 0; k < 4; ++k) p[k] = &points_[3 * size_t(q[k])];
-      const double r = tet_radius_ratio(p[0], p[1], p[2], p[3]);
-      if (r < target && counts(q.data(), p)) out.emplace_back(r, t);
-    }
+    std::vector<double> ratio(slots, 2.0);  // 2: not a sliver
+    parallel_for(slots, threads, 4096, [&](size_t begin, size_t end) {
+      for (size_t t = begin; t < end; ++t) {
+        if (!dt.is_finite(uint32_t(t))) continue;
+        const auto q = dt.tet_vertices(uint32_t(t));
+        const double* p[4];
+        for (int k = 0; k < 4; ++k) p[k] = &points_[3 * size_t(q[k])];
+        const double r = tet_radius_ratio(p[0], p[1], p[2], p[3]);
+        if (r < target && counts(q.data(), p)) ratio[t] = r;
+      }
+    });
+    std::vector<std::pair<double, uint32_t>> out;
+    for (uint32_t t = 0; t < slots; ++t)
+      if (ratio[t] < 2.0) out.emplace_back(ratio[t], t);
     std::sort(out.begin(), out.end());
     return out;
   }
 
  private:
-  std::vector<double>& points_;
+  const std::vector<double>& points_;
   const std::vector<uint8_t>& kinds_;
   const AabbTree& tree_;
   const SizingFunction& mu_;
   double edge_scale_;
-  vtm_delaunay::Delaunay local_;
+  vtm_delaunay::Delaunay without_v_, local_;
   std::vector<uint32_t> ring_, tets_;
   std::vector<double> xyz_;
   std::vector<uint8_t> mark_;
   size_t first_ring_ = 0;
   std::vector<std::pair<uint64_t, double>> base_, cand_;
   std::vector<std::pair<std::array<uint32_t, 4>, bool>> cache_;
+};
+
+// One sliver's try: the vertices that found nothing, and the one that moves.
+struct Attempt {
+  uint32_t tried[4];
+  int failed = 0;
+  uint32_t vertex = vtm_delaunay::kNone;
+  double position[3];
+  std::vector<uint32_t> ring;  // the moving vertex's 2-ring
 };
 
 }  // namespace
@@ -237,9 +277,15 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
                            double edge_scale, const SliverOptions& options) {
   SliverStats stats;
   if (!(edge_scale > 0) || kinds.size() != points.size() / 3) return stats;
-  Remover remover(points, kinds, tree, mu, edge_scale);
   VertexGraph graph;
-  std::vector<uint8_t> locked(points.size() / 3);
+  const unsigned threads = options.threads > 0 ? unsigned(options.threads) : engine_threads();
+  const Remover scan(points, kinds, tree, mu, edge_scale);
+  std::vector<uint8_t> locked(points.size() / 3), conflict(points.size() / 3);
+  // A vertex that found no better place is not tried again until it or a
+  // neighbour has moved (sequence numbers of moves): the same neighbourhood
+  // would most likely fail again, and most of the work is such retries.
+  std::vector<uint64_t> moved_at(points.size() / 3, 0), failed_at(points.size() / 3, 0);
+  uint64_t sequence = 0;
   // The best state seen (worst judged tet, then fewest slivers): a round
   // can also make a new sliver somewhere, and the last round is not always
   // the best.
@@ -247,7 +293,7 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
   double best_worst = -1;
   size_t best_count = 0;
   for (int round = 0; round < options.rounds; ++round) {
-    const auto bad = remover.slivers(dt, options.target);
+    const auto bad = scan.slivers(dt, options.target, threads);
     if (round == 0) stats.slivers_before = bad.size();
     stats.slivers_after = bad.size();
     const double worst = bad.empty() ? options.target : bad.front().first;
@@ -258,16 +304,16 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
     }
     if (bad.empty()) break;
     graph.build(dt);
-    std::fill(locked.begin(), locked.end(), 0);
-    size_t moved = 0;
-    for (const auto& [r, t] : bad) {
-      (void)r;
-      const auto q = dt.tet_vertices(t);
-      // One move per sliver and round; a moved vertex locks its 1-ring, so
-      // every move was judged with its neighbours where they now are.
+    auto attempt = [&](Remover& remover, const std::array<uint32_t, 4>& q, Attempt& out) {
       for (int k = 0; k < 4; ++k) {
         const uint32_t v = q[k];
         if (locked[v] || (kinds[v] != kInteriorVertex && kinds[v] != kSurfaceVertex)) continue;
+        if (failed_at[v] > 0) {
+          bool changed = moved_at[v] > failed_at[v];
+          for (uint32_t i = graph.start[v]; i < graph.start[v + 1] && !changed; ++i)
+            changed = moved_at[graph.adj[i]] > failed_at[v];
+          if (!changed) continue;
+        }
         const uint64_t salt = options.seed * 0x9E3779B97F4A7C15ull + uint64_t(round) * 1000003ull + v;
         // The normal of the face opposite v, oriented away from it.
         const double* a = &points[3 * size_t(q[(k + 1) % 4])];
@@ -281,25 +327,66 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
         const double len = std::sqrt(away[0] * away[0] + away[1] * away[1] + away[2] * away[2]);
         if (len > 0)
           for (double& e : away) e /= len;
-        if (remover.improve(v, graph, salt, options.directions, away)) {
-          locked[v] = 1;
-          for (uint32_t i = graph.start[v]; i < graph.start[v + 1]; ++i) locked[graph.adj[i]] = 1;
-          ++moved;
-          break;
+        if (remover.improve(v, graph, salt, options.directions, away, out.position)) {
+          out.vertex = v;
+          out.ring = remover.ring();
+          return;
         }
+        out.tried[out.failed++] = v;
       }
+    };
+    // Passes over the slivers not yet served. Each sliver in parallel: its
+    // free vertices in turn until one finds a better place, judged on the
+    // points as the pass found them. Then in order, worst sliver first: a
+    // move is taken unless a move of this pass lies in its 2-ring (it was
+    // judged on a neighbourhood that has changed: the next pass judges it
+    // again); a taken move locks its 1-ring for the round, as the graph
+    // around it is stale until the rebuild.
+    std::fill(locked.begin(), locked.end(), 0);
+    size_t moved = 0;
+    std::vector<size_t> pending(bad.size());
+    for (size_t i = 0; i < pending.size(); ++i) pending[i] = i;
+    std::vector<uint32_t> touched;  // the 2-rings of this pass's moves
+    while (!pending.empty()) {
+      std::vector<Attempt> attempts(pending.size());
+      parallel_for(pending.size(), threads, 16, [&](size_t begin, size_t end) {
+        Remover remover(points, kinds, tree, mu, edge_scale);
+        for (size_t i = begin; i < end; ++i) attempt(remover, dt.tet_vertices(bad[pending[i]].second), attempts[i]);
+      });
+      std::vector<size_t> again;
+      for (size_t i = 0; i < attempts.size(); ++i) {
+        const Attempt& a = attempts[i];
+        for (int k = 0; k < a.failed; ++k) failed_at[a.tried[k]] = sequence + 1;  // later than every move so far
+        if (a.vertex == vtm_delaunay::kNone) continue;
+        if (conflict[a.vertex]) {
+          again.push_back(pending[i]);
+          continue;
+        }
+        std::copy(a.position, a.position + 3, &points[3 * size_t(a.vertex)]);
+        moved_at[a.vertex] = sequence += 2;
+        for (uint32_t u : a.ring) {
+          if (!conflict[u]) touched.push_back(u);
+          conflict[u] = 1;
+        }
+        locked[a.vertex] = 1;
+        for (uint32_t j = graph.start[a.vertex]; j < graph.start[a.vertex + 1]; ++j) locked[graph.adj[j]] = 1;
+        ++moved;
+      }
+      for (uint32_t u : touched) conflict[u] = 0;
+      touched.clear();
+      pending.swap(again);
     }
     stats.moves += moved;
     stats.rounds = round + 1;
     dt.rebuild(points.data());
     if (moved == 0) break;
   }
-  auto bad = remover.slivers(dt, options.target);
+  auto bad = scan.slivers(dt, options.target, threads);
   const double worst = bad.empty() ? options.target : bad.front().first;
   if (worst < best_worst || (worst == best_worst && bad.size() > best_count)) {
     points = best_points;
     dt.rebuild(points.data());
-    bad = remover.slivers(dt, options.target);
+    bad = scan.slivers(dt, options.target, threads);
   }
   stats.slivers_after = bad.size();
   return stats;

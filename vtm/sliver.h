@@ -7,7 +7,11 @@
 // judged by the Delaunay tetrahedralization of the vertex's 2-ring with the
 // vertex moved there, and kept if it raises the worst radius ratio among
 // the vertex's tets inside the domain. Rounds of moves alternate with global
-// Delaunay rebuilds until no sliver is left or none improves.
+// Delaunay rebuilds until no sliver is left or none improves. Within a
+// round the slivers are tried in parallel, each on the points as they
+// stand, and the moves taken in order, worst sliver first, skipping a move
+// whose 2-ring another move of the same pass has changed (tried again in
+// the next pass): the result does not depend on the thread count.
 #pragma once
 
 #include <cstddef>
@@ -25,6 +29,9 @@ struct SliverOptions {
   int rounds = 12;       // move rounds (each followed by a rebuild)
   int directions = 6;    // random directions per vertex and step, after 2 along the opposite face normal
   uint64_t seed = 1;
+  // Threads for the parallel passes (0: the hardware's, at most 8); the
+  // result does not depend on it. mu must then be thread-safe.
+  int threads = 0;
 };
 
 struct SliverStats {

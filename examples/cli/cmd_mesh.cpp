@@ -32,6 +32,14 @@ const char* kMeshHelp =
     "  --iterations I         optimisation iteration cap (default 50)\n"
     "  --tolerance T          stop when no vertex moves more than T * size (1e-3)\n"
     "  --seed S               seed of the random choices (default 1)\n"
+    "  --no-refinement        all vertices from the start (no refinement schedule)\n"
+    "  --selective M          selective updates once 90% of the moves are below\n"
+    "                         M edge lengths (e.g. 0.02; default 0: off)\n"
+    "  --teleport-every P     teleport vertices to the worst interior tets every\n"
+    "                         P iterations (default 0: off)\n"
+    "  --no-sliver-removal    keep the optimisation's last positions\n"
+    "  --threads T            threads of the parallel passes (default 0: all\n"
+    "                         cores, at most 8; the mesh does not depend on it)\n"
     "  --max-grid-nodes M     memory cap of the sizing grid (default 33554432 nodes)\n"
     "  --allow-self-intersections\n"
     "                         mesh a self-intersecting surface at your own risk\n"
@@ -96,6 +104,10 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
     if (run.verbose)
       std::printf("    split          Delaunay %.3f s, quadrature %.3f s, updates %.3f s\n",
                   info.seconds_delaunay, info.seconds_quadrature, info.seconds_update);
+    if (info.selective_from)
+      std::printf("  selective        from iteration %d (%zu vertex updates in all)\n", info.selective_from,
+                  info.vertex_updates);
+    if (info.teleported) std::printf("  teleportation    %zu vertices moved to bad interior tets\n", info.teleported);
     if (info.dropped_vertices)
       std::printf("  extraction       %zu vertices left outside the mesh were dropped\n",
                   info.dropped_vertices);
@@ -147,6 +159,17 @@ int run_mesh(Args& args) {
       if (!(run.options.tolerance >= 0)) throw UsageError{a + " must be >= 0"};
     } else if (a == "--max-grid-nodes") {
       run.options.max_grid_nodes = size_t(args.integer(a, 64, 2000000000LL));
+    } else if (a == "--no-refinement") {
+      run.options.refinement = false;
+    } else if (a == "--selective") {
+      run.options.selective_move = args.number(a);
+      if (!(run.options.selective_move >= 0)) throw UsageError{a + " must be >= 0"};
+    } else if (a == "--teleport-every") {
+      run.options.teleport_every = int(args.integer(a, 0, 100000));
+    } else if (a == "--no-sliver-removal") {
+      run.options.sliver_removal = false;
+    } else if (a == "--threads") {
+      run.options.threads = int(args.integer(a, 0, 64));
     } else if (a == "--seed") {
       run.options.seed = uint64_t(args.integer(a, 0, INT64_MAX));
     } else if (a == "--allow-self-intersections") {
