@@ -25,8 +25,9 @@
 //   --scale-max N  the largest size of --scale (default 1e5; 1e6 adds 10^6)
 //   --tricks       vtm alone on each model (or --only's), once with the
 //                  defaults, then with one trick of §3.6 changed at a time:
-//                  refinement, selective optimisation, sliver removal off,
-//                  teleportation on, one thread; quality and time side by side
+//                  refinement off, selective optimisation on, sliver removal
+//                  off, teleportation on, one thread; quality and time side
+//                  by side
 //   --cgal-edge E, --cgal-distance D, --cgal-manifold
 //                  CGAL's criteria: edge_size = E s (default 1), facet_distance
 //                  = D s (default 0.1), and make_mesh_3's manifold() option
@@ -751,7 +752,8 @@ int run_scale(const std::string& dir, double max_n, int repeat) {
 }
 
 // --tricks: each trick of §3.6 (and the threads) switched off, or on when it
-// is off by default, one at a time, on each model; vtm only.
+// is off by default (selective optimisation, teleportation), one at a time,
+// on each model; vtm only.
 int run_tricks(const std::vector<Model>& models, const std::string& only, int repeat) {
   struct Variant {
     const char* name;
@@ -760,7 +762,7 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
   const std::vector<Variant> variants = {
       {"defaults", {}},
       {"no refinement", [](vtm::Options& o) { o.refinement = false; }},
-      {"no selective", [](vtm::Options& o) { o.selective_move = 0; }},
+      {"+ selective 0.02", [](vtm::Options& o) { o.selective_move = 0.02; }},
       {"no sliver removal", [](vtm::Options& o) { o.sliver_removal = false; }},
       {"+ teleport every 5", [](vtm::Options& o) { o.teleport_every = 5; }},
       {"1 thread", [](vtm::Options& o) { o.threads = 1; }},

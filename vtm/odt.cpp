@@ -355,7 +355,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       // neighbours walk. (A sample that a vertex farther away takes keeps
       // its old owner until its slack runs out: a rare, bounded error of
       // the quadrature, not of the mesh.)
-      parallel_for(ns + nc, threads, 4096, [&](size_t begin, size_t end) {
+      parallel_for(ns + nc, threads, 65536, [&](size_t begin, size_t end) {
         for (size_t s = begin; s < end; ++s) {
           const double* p = s < ns ? &boundary.surface_points[3 * s] : &boundary.crease_points[3 * (s - ns)];
           if (use_tree) {
@@ -452,7 +452,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       tet_rr.resize(slots);
       tet_class.resize(slots);
     }
-    parallel_for(slots, mu_threads, 2048, [&](size_t begin, size_t end) {
+    parallel_for(slots, mu_threads, 16384, [&](size_t begin, size_t end) {
       for (size_t t = begin; t < end; ++t) {
         tet_weight[t] = 0;
         if (!dt.is_finite(uint32_t(t))) continue;
@@ -540,7 +540,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     // In parallel, each vertex its own slots; the counts follow in order.
     double max_move = 0;
     if (kinds) kinds->resize(n);
-    parallel_for(n, mu_threads, 1024, [&](size_t begin, size_t end) {
+    parallel_for(n, mu_threads, 8192, [&](size_t begin, size_t end) {
     for (size_t v = begin; v < end; ++v) {
       const double* old = &points[3 * v];
       double* p = &next[3 * v];

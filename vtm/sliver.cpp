@@ -229,7 +229,7 @@ class Remover {
                                                    unsigned threads) const {
     const uint32_t slots = uint32_t(dt.num_tet_slots());
     std::vector<double> ratio(slots, 2.0);  // 2: not a sliver
-    parallel_for(slots, threads, 4096, [&](size_t begin, size_t end) {
+    parallel_for(slots, threads, 16384, [&](size_t begin, size_t end) {
       for (size_t t = begin; t < end; ++t) {
         if (!dt.is_finite(uint32_t(t))) continue;
         const auto q = dt.tet_vertices(uint32_t(t));
@@ -344,7 +344,10 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
     // around it is stale until the rebuild.
     std::fill(locked.begin(), locked.end(), 0);
     size_t moved = 0;
-    std::vector<size_t> pending(bad.size());
+    // The worst slivers first, at most per_round of them: each costs a few
+    // dozen local triangulations, and a big mesh can have tens of thousands.
+    const size_t per_round = std::max(options.min_per_round, points.size() / 3 / options.vertices_per_sliver);
+    std::vector<size_t> pending(std::min(bad.size(), per_round));
     for (size_t i = 0; i < pending.size(); ++i) pending[i] = i;
     std::vector<uint32_t> touched;  // the 2-rings of this pass's moves
     while (!pending.empty()) {
