@@ -62,6 +62,12 @@ TEST_CASE("default counts grow with the budget") {
   // Beyond 1K vertices: as N^(2/3), 8x the vertices -> 4x the samples.
   CHECK(vtm::default_quadrature_counts(cube, f, 8000).surface == 400000);
   CHECK(vtm::default_quadrature_counts(cube, f, 10000000).surface == 5000000);
+  // Never fewer than kSamplesPerBoundaryVertex per expected boundary vertex,
+  // up to kMaxSurfaceSamples; a smaller estimate changes nothing.
+  CHECK(vtm::default_quadrature_counts(cube, f, 1000, 1000).surface == 100000);
+  CHECK(vtm::default_quadrature_counts(cube, f, 1000, 10000).surface ==
+        size_t(10000 * vtm::kSamplesPerBoundaryVertex));
+  CHECK(vtm::default_quadrature_counts(cube, f, 10000000, 1e9).surface == size_t(vtm::kMaxSurfaceSamples));
   // Creases at the surface spacing h = sqrt(A / surface): L / h samples.
   const vtm::QuadratureCounts c = vtm::default_quadrature_counts(cube, f, 1000);
   CHECK(c.crease == size_t(std::ceil(24.0 * std::sqrt(100000.0 / 24.0))));

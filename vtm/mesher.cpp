@@ -204,7 +204,33 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   std::reverse(stages.begin(), stages.end());
   std::vector<double> points = initial_sampling(field, stages.front(), options.seed,
                                                 [&tree](const double* p) { return inside(tree, p); });
-  const QuadratureCounts counts = default_quadrature_counts(surface, features, n);
+  // The budget's edge length in units of mu: n = sqrt(2) * mass / scale^3.
+  double edge_scale = 0;
+  {
+    double mass = 0;
+    const double dv = grid.h * grid.h * grid.h;
+    for (size_t node = 0; node < grid.num_nodes(); ++node)
+      if (field.inside[node]) mass += dv / (double(field.mu[node]) * field.mu[node] * field.mu[node]);
+    edge_scale = std::cbrt(kVerticesPerCubicEdge * mass / double(n));
+  }
+  // Per triangle its unit normal and, from its area, the boundary vertices
+  // to expect: the surface covered by the hexagonal cells of a triangular
+  // lattice of edge edge_scale * mu.
+  std::vector<float> normals(3 * surface.num_triangles());
+  double boundary_vertices = 0;
+  for (size_t t = 0; t < surface.num_triangles(); ++t) {
+    const double* a = &surface.points[3 * size_t(surface.triangles[3 * t])];
+    const double* b = &surface.points[3 * size_t(surface.triangles[3 * t + 1])];
+    const double* c = &surface.points[3 * size_t(surface.triangles[3 * t + 2])];
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double nrm[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+    for (int k = 0; k < 3; ++k) normals[3 * t + size_t(k)] = len > 0 ? float(nrm[k] / len) : 0.0f;
+    const double g[3] = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
+    const double edge = edge_scale * mu(g);
+    if (edge > 0) boundary_vertices += 0.5 * len / (0.8660254037844386 * edge * edge);
+  }
+  const QuadratureCounts counts = default_quadrature_counts(surface, features, n, boundary_vertices);
   const Quadrature quadrature = make_quadrature(surface, features, counts, options.seed);
   info.surface_samples = quadrature.surface.size();
   info.crease_samples = quadrature.crease.size();
@@ -214,16 +240,6 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
       for (int k = 0; k < 3; ++k)
         crease_segments[6 * e + 3 * size_t(end) + size_t(k)] =
             surface.points[3 * size_t(features.edges[2 * e + size_t(end)]) + size_t(k)];
-  std::vector<float> normals(3 * surface.num_triangles());
-  for (size_t t = 0; t < surface.num_triangles(); ++t) {
-    const double* a = &surface.points[3 * size_t(surface.triangles[3 * t])];
-    const double* b = &surface.points[3 * size_t(surface.triangles[3 * t + 1])];
-    const double* c = &surface.points[3 * size_t(surface.triangles[3 * t + 2])];
-    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const double nrm[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
-    for (int k = 0; k < 3; ++k) normals[3 * t + size_t(k)] = len > 0 ? float(nrm[k] / len) : 0.0f;
-  }
   const OdtBoundary boundary = make_odt_boundary(quadrature, mu, tree, std::move(crease_segments), normals);
   clock.lap("sampling");
 
@@ -235,15 +251,8 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   odt.mu_thread_safe = !options.sizing;
   odt.selective_move = options.selective_move;
   odt.teleport_every = options.teleport_every;
-  {
-    // The budget's edge length in units of mu: n = sqrt(2) * mass / scale^3.
-    double mass = 0;
-    const double dv = grid.h * grid.h * grid.h;
-    for (size_t node = 0; node < grid.num_nodes(); ++node)
-      if (field.inside[node]) mass += dv / (double(field.mu[node]) * field.mu[node] * field.mu[node]);
-    odt.edge_scale = std::cbrt(kVerticesPerCubicEdge * mass / double(n));
-    info.edge_scale = odt.edge_scale;
-  }
+  odt.edge_scale = edge_scale;
+  info.edge_scale = edge_scale;
   // The refinement stages run refinement_iterations each, the last stage
   // (the full budget) `iterations`: the final quality depends on those.
   const int stage_iterations = int(stages.size() - 1) * options.refinement_iterations;

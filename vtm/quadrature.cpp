@@ -76,13 +76,15 @@ void sample_triangle(const double* a, const double* b, const double* c, size_t m
 
 }  // namespace
 
-QuadratureCounts default_quadrature_counts(const Surface& s, const Features& features, size_t budget) {
+QuadratureCounts default_quadrature_counts(const Surface& s, const Features& features, size_t budget,
+                                           double boundary_vertices) {
   QuadratureCounts counts;
   // The paper's 100 per vertex at 1K vertices; beyond, the boundary
   // vertices (which the samples serve) grow as N^(2/3), and so do the samples.
   const double n = double(budget);
   const double wanted = n <= 1000 ? 100.0 * n : 1.0e5 * std::pow(n / 1000.0, 2.0 / 3.0);
-  counts.surface = size_t(std::llround(std::min(5.0e6, std::max(2.0e4, wanted))));
+  const double floor = std::min(kMaxSurfaceSamples, kSamplesPerBoundaryVertex * std::max(0.0, boundary_vertices));
+  counts.surface = size_t(std::llround(std::max(floor, std::min(5.0e6, std::max(2.0e4, wanted)))));
   double area = 0, length = 0;
   for (size_t f = 0; f < s.num_triangles(); ++f)
     area += triangle_area(&s.points[3 * s.triangles[3 * f]], &s.points[3 * s.triangles[3 * f + 1]],

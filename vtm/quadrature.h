@@ -48,11 +48,21 @@ struct QuadratureCounts {
 //          budget    the vertex budget N
 // Output:  surface = 100 N up to N = 1000 (the paper spread 100K samples
 //          for 1K vertices), then 100K (N / 1000)^(2/3), as the boundary
-//          vertices grow; clamped to [20,000, 5,000,000]. crease = ceil(L / h) where L is the total
+//          vertices grow; clamped to [20,000, 5,000,000]; and at least
+//          kSamplesPerBoundaryVertex per boundary vertex expected (boundary_vertices,
+//          0 if unknown), up to kMaxSurfaceSamples. crease = ceil(L / h) where L is the total
 //          crease length and h = sqrt(A / surface) the mean spacing of the
 //          surface samples over the area A: creases are sampled at the same
 //          spacing as the surface, i.e. in proportion to L / sqrt(A).
-QuadratureCounts default_quadrature_counts(const Surface& s, const Features& features, size_t budget);
+QuadratureCounts default_quadrature_counts(const Surface& s, const Features& features, size_t budget,
+                                           double boundary_vertices = 0);
+
+// Below some 50 samples per boundary vertex the CCVT centroids get too noisy
+// and the boundary layer fills with slivers (bunny00 at 2e5 vertices, K = 1:
+// 2.8K tets below 0.4 before sliver removal with ~70 samples per boundary
+// vertex, 39K with ~20).
+constexpr double kSamplesPerBoundaryVertex = 50;
+constexpr double kMaxSurfaceSamples = 2e7;  // about 2 GB with everything kept per sample
 
 // Generates the quadrature samples.
 // Inputs:  s         a closed surface
