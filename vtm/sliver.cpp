@@ -350,7 +350,10 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
     std::vector<size_t> pending(std::min(bad.size(), per_round));
     for (size_t i = 0; i < pending.size(); ++i) pending[i] = i;
     std::vector<uint32_t> touched;  // the 2-rings of this pass's moves
-    while (!pending.empty()) {
+    // At most kPasses passes: dense clusters of slivers would need one pass
+    // per move; what is left waits for the next round.
+    constexpr int kPasses = 4;
+    for (int pass = 0; pass < kPasses && !pending.empty(); ++pass) {
       std::vector<Attempt> attempts(pending.size());
       parallel_for(pending.size(), threads, 16, [&](size_t begin, size_t end) {
         Remover remover(points, kinds, tree, mu, edge_scale);
