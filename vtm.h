@@ -137,7 +137,7 @@ struct Options {
   // at most max(1, N / 1000) at a time. 0 turns it off.
   int teleport_every = 0;
   // After the optimisation, move the vertices of the remaining slivers
-  // (inside tets with radius ratio below 0.3) to nearby positions that
+  // (inside tets with radius ratio below 0.4) to nearby positions that
   // improve their worst tet; boundary vertices move in their tangent plane.
   bool sliver_removal = true;
   // Threads for the parallel passes: 0 = the hardware's (at most 8). The
