@@ -529,6 +529,9 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       }
     }
 
+    // Selective: a vertex away from every bad tet stays (a pinned one is
+    // always placed: its corner may have changed hands).
+    auto updates = [&](size_t v) { return !selective || active[v] || pin[v] >= 0; };
     auto next_to_boundary = [&](size_t v) {
       for (uint32_t i = graph.start[v]; i < graph.start[v + 1]; ++i) {
         const uint32_t u = graph.adj[i];
@@ -545,9 +548,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       const double* old = &points[3 * v];
       double* p = &next[3 * v];
       const double* acc = nullptr;
-      // Selective: a vertex away from every bad tet stays (a pinned one is
-      // always placed: its corner may have changed hands).
-      const bool update = !selective || active[v] || pin[v] >= 0;
+      const bool update = updates(v);
       if (!update) {
         std::copy(old, old + 3, p);
       } else if (pin[v] >= 0) {
@@ -595,14 +596,9 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     }
     });
     for (size_t v = 0; v < n; ++v) {
-      it.updated += !selective || active[v] || pin[v] >= 0;
+      it.updated += updates(v);
       it.boundary += pin[v] >= 0 || crease[4 * v + 3] > 0 || surface[4 * v + 3] > 0;
       max_move = std::max(max_move, move[v]);
-    }
-    {
-      std::vector<double> sorted(move);
-      std::nth_element(sorted.begin(), sorted.begin() + ptrdiff_t(9 * n / 10), sorted.end());
-      it.p90_move = n > 0 ? sorted[9 * n / 10] : 0;
     }
     {
       std::vector<double> sorted(step);
@@ -620,8 +616,12 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       jumped[teleport[i]] = 1;
     }
     points.swap(next);
-    if (!selective && options.selective_move > 0 && iteration > balance_last && it.p90_move < options.selective_move)
-      selective = true;
+    // Selective from the next iteration on, once 90% of the moves are small.
+    if (!selective && options.selective_move > 0 && iteration > balance_last) {
+      std::vector<double> sorted(move);
+      std::nth_element(sorted.begin(), sorted.begin() + ptrdiff_t(9 * n / 10), sorted.end());
+      selective = sorted[9 * n / 10] < options.selective_move;
+    }
     it.seconds_update = seconds_since(t0);
     it.max_move = max_move;
     record.push_back(it);

@@ -84,7 +84,6 @@ struct OdtIteration {
   size_t teleported = 0;     // vertices teleported to bad interior tets
   size_t updated = 0;        // vertices whose position was recomputed (all, unless selective)
   size_t walks = 0;          // quadrature samples that searched their nearest vertex
-  double p90_move = 0;       // 90th percentile of the moves / target edge length
   bool selective = false;    // a selective iteration
   double seconds_delaunay = 0, seconds_quadrature = 0, seconds_update = 0;
 };

@@ -359,10 +359,13 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
         Remover remover(points, kinds, tree, mu, edge_scale);
         for (size_t i = begin; i < end; ++i) attempt(remover, dt.tet_vertices(bad[pending[i]].second), attempts[i]);
       });
+      // A failure dates from the pass's start: a move taken below, earlier
+      // in the order, changes the neighbourhood it was judged on.
+      const uint64_t judged = sequence + 1;
       std::vector<size_t> again;
       for (size_t i = 0; i < attempts.size(); ++i) {
         const Attempt& a = attempts[i];
-        for (int k = 0; k < a.failed; ++k) failed_at[a.tried[k]] = sequence + 1;  // later than every move so far
+        for (int k = 0; k < a.failed; ++k) failed_at[a.tried[k]] = judged;
         if (a.vertex == vtm_delaunay::kNone) continue;
         if (conflict[a.vertex]) {
           again.push_back(pending[i]);
