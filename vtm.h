@@ -136,6 +136,15 @@ struct Options {
   // to the centroids of the worst interior tets (radius ratio below 0.3),
   // at most max(1, N / 1000) at a time. 0 turns it off.
   int teleport_every = 0;
+  // The capture threshold: after the first iteration of each stage, an
+  // interior vertex becomes a boundary vertex only if it is the nearest
+  // vertex to at least capture_area of a typical boundary vertex's share
+  // of the surface. Most vertices that take less are interior vertices of
+  // the first layer touching a gap; jumping onto the surface they leave
+  // slivers behind (bunny00 49K, K = 1: mean radius ratio 0.873 -> 0.876,
+  // minimum 0.29 -> 0.40). 0 gives the paper's rule: any quadrature sample
+  // makes its nearest vertex a boundary vertex.
+  double capture_area = 0.1;
   // After the optimisation, move the vertices of the remaining slivers
   // (inside tets with radius ratio below 0.4) to nearby positions that
   // improve their worst tet; boundary vertices move in their tangent plane.
@@ -179,6 +188,8 @@ struct MeshInfo {
   double last_move = 0;                   // largest relative move of the last one
   int selective_from = 0;                 // first selective iteration (0: none)
   size_t teleported = 0;                  // vertices teleported, all rounds
+  size_t captures_refused = 0;            // interior vertices kept interior by capture_area, summed over iterations
+  size_t late_captures = 0;               // interior vertices turned boundary in the final stage after balancing
   size_t vertex_updates = 0, sample_walks = 0;  // work done, summed over iterations
   size_t dropped_vertices = 0;            // unused after extraction
   size_t slivers_before = 0, slivers_after = 0, sliver_moves = 0;  // sliver removal

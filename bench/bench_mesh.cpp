@@ -26,12 +26,14 @@
 //   --tricks       vtm alone on each model (or --only's), once with the
 //                  defaults, then with one trick of §3.6 changed at a time:
 //                  refinement off, selective optimisation on, sliver removal
-//                  off, teleportation on, one thread; quality and time side
-//                  by side
+//                  off, capture threshold off, teleportation on, one thread;
+//                  quality and time side by side
 //   --cgal-edge E, --cgal-distance D, --cgal-manifold
 //                  CGAL's criteria: edge_size = E s (default 1), facet_distance
 //                  = D s (default 0.1), and make_mesh_3's manifold() option
 //                  (default off: CGAL's default topology)
+//   --cgal-graded  on a graded model (the bunny), CGAL's sizes follow vtm's
+//                  sizing field mu instead of being uniform (see load_field)
 //
 // The models (vertex budget N, sizing):
 //   torus    R = 1, r = 0.4, vtm::make_torus(1, 0.4, 128, 48), N = 1000,
@@ -122,6 +124,7 @@
 
 #include "vtm.h"
 #include "vtm/atomic_file.h"
+#include "vtm/mesher.h"
 #include "vtm/quality.h"
 
 namespace {
@@ -145,6 +148,47 @@ struct CgalParams {
   bool manifold = false;   // make_mesh_3(..., manifold())
 };
 CgalParams g_cgal;
+
+// --cgal-graded: on a graded model CGAL gets vtm's own sizing field (the
+// grid vtm::build_sizing makes for the same budget and K), scaled so that
+// its mean of mu^-3 over the inside nodes is 1: CGAL's sizes are then
+// s * mu(x) / mu_ref, and the size search tunes s as in the uniform case.
+// The field is built in each CGAL child before its clock starts (an input,
+// as a user's sizing function would be).
+bool g_cgal_graded = false;
+double g_grade_k = 0;     // the model's gradation (0: uniform, no field)
+size_t g_grade_n = 0;     // its budget
+const vtm::SizingGrid* g_field = nullptr;
+double g_field_ref = 1;
+
+void load_field(const std::string& path) {
+  if (!g_cgal_graded || !(g_grade_k > 0) || g_field) return;
+  vtm::Options o;
+  o.vertices = g_grade_n;
+  o.gradation = g_grade_k;
+  vtm::MeshInfo info;
+  const vtm::Domain d = vtm::prepare_domain(vtm::read_surface(path), o, info);
+  static const vtm::SizingGrid grid = vtm::build_sizing(d, o, g_grade_n, info);
+  double sum = 0, count = 0;
+  for (size_t i = 0; i < grid.mu.size(); ++i)
+    if (grid.inside[i]) {
+      sum += 1.0 / (double(grid.mu[i]) * grid.mu[i] * grid.mu[i]);
+      count += 1;
+    }
+  if (!(sum > 0)) throw std::runtime_error(path + ": empty sizing grid");
+  g_field_ref = std::cbrt(count / sum);
+  g_field = &grid;
+}
+
+// CGAL's sizing-field concept (MeshDomainField_3): factor * mu(p) / mu_ref.
+struct GradedSize {
+  double factor;
+  template <class Point, class Index>
+  double operator()(const Point& p, int, const Index&) const {
+    const double q[3] = {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+    return factor * g_field->eval(q) / g_field_ref;
+  }
+};
 constexpr double kTuneTolerance = 0.015;   // |n - N| / N accepted by the search
 constexpr int kTunePasses = 8;
 
@@ -408,6 +452,10 @@ Polyhedron read_polyhedron(const std::string& path) {
 
 Criteria criteria(double s) {
   namespace P = CGAL::parameters;
+  if (g_field)
+    return Criteria(P::edge_size = GradedSize{g_cgal.edge * s}, P::facet_angle = 25,
+                    P::facet_size = GradedSize{s}, P::facet_distance = GradedSize{g_cgal.distance * s},
+                    P::cell_radius_edge_ratio = 3, P::cell_size = GradedSize{s});
   return Criteria(P::edge_size = g_cgal.edge * s, P::facet_angle = 25, P::facet_size = s,
                   P::facet_distance = g_cgal.distance * s, P::cell_radius_edge_ratio = 3,
                   P::cell_size = s);
@@ -435,6 +483,7 @@ const char* code_name(CGAL::Mesh_optimization_return_code c) {
 
 // The refinement alone at size s: the vertex count of the complex.
 void cgal_count(const std::string& path, bool features, double s, Run& r) {
+  load_field(path);
   Polyhedron poly = read_polyhedron(path);
   CgalDomain domain(poly);
   if (features) domain.detect_features(kFeatureAngle);
@@ -448,6 +497,7 @@ void cgal_count(const std::string& path, bool features, double s, Run& r) {
 void run_cgal(const std::string& path, bool features, double s, Run& r) {
   namespace P = CGAL::parameters;
   r.size = s;
+  load_field(path);
   const Marker m = start();
   Clock::time_point t = Clock::now();
   Polyhedron poly = read_polyhedron(path);
@@ -605,7 +655,10 @@ void print_model(const Model& m, const Summary& s, const Tuned* tuned, bool no_c
   const Run& v = s.vtm;
   const Run& c = s.cgal;
   const bool hv = s.has_vtm && v.ok, hc = s.has_cgal && c.ok;
-  std::printf("\n== %s  (%s)  N = %zu, vtm sizing %s\n", m.name, m.path.c_str(), m.n, m.sizing);
+  char graded[96];
+  std::snprintf(graded, sizeof graded, "K = %g (CGAL: the same field, --cgal-graded)", m.gradation);
+  std::printf("\n== %s  (%s)  N = %zu, vtm sizing %s\n", m.name, m.path.c_str(), m.n,
+              g_cgal_graded && m.gradation > 0 ? graded : m.sizing);
   if (s.has_vtm && !v.ok) std::printf("  vtm FAILED: %s\n", v.error);
   if (s.has_cgal && !c.ok) std::printf("  CGAL FAILED: %s\n", c.error);
   if (!no_cgal && tuned && !tuned->ok) std::printf("  CGAL size search FAILED: %s\n", tuned->error.c_str());
@@ -651,7 +704,9 @@ void print_model(const Model& m, const Summary& s, const Tuned* tuned, bool no_c
     std::printf("  CGAL: s = %.6g = cell_size = facet_size, edge_size = %.6g, facet_distance = %.6g,%s %s, %s\n",
                 c.size, g_cgal.edge * c.size, g_cgal.distance * c.size, g_cgal.manifold ? " manifold()," : "",
                 m.cgal_features ? "detect_features(20)" : "no feature detection",
-                m.gradation > 0 ? "uniform (no analogue of vtm's K)" : "uniform");
+                m.gradation > 0 ? (g_cgal_graded ? "graded: sizes times vtm's mu(x) / mu_ref (--cgal-graded)"
+                                                 : "uniform (no analogue of vtm's K)")
+                                : "uniform");
     std::printf("  CGAL optimisers: %s\n", c.codes);
   }
   if (tuned && tuned->ok) {
@@ -695,7 +750,7 @@ void print_summary(const std::vector<Summary>& all, bool no_cgal) {
   std::fprintf(stderr,
                "bench_mesh: %s\n"
                "usage: bench_mesh [--models DIR] [--only torus|fandisk|joint|bunny00] [--quick]\n"
-               "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] [--cgal-manifold]\n"
+               "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] [--cgal-manifold] [--cgal-graded]\n"
                "                  [--scale [--scale-max N]] [--tricks]\n",
                msg);
   std::exit(64);
@@ -764,6 +819,7 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
       {"no refinement", [](vtm::Options& o) { o.refinement = false; }},
       {"+ selective 0.02", [](vtm::Options& o) { o.selective_move = 0.02; }},
       {"no sliver removal", [](vtm::Options& o) { o.sliver_removal = false; }},
+      {"no capture threshold", [](vtm::Options& o) { o.capture_area = 0; }},
       {"+ teleport every 5", [](vtm::Options& o) { o.teleport_every = 5; }},
       {"1 thread", [](vtm::Options& o) { o.threads = 1; }},
   };
@@ -821,6 +877,7 @@ int main(int argc, char** argv) {
     else if (a == "--scale") scale = true;
     else if (a == "--tricks") tricks = true;
     else if (a == "--cgal-manifold") g_cgal.manifold = true;
+    else if (a == "--cgal-graded") g_cgal_graded = true;
     else if (a == "--cgal-edge" || a == "--cgal-distance") {
       const std::string v = value();
       char* end = nullptr;
@@ -842,7 +899,7 @@ int main(int argc, char** argv) {
         usage(("--scale-max wants a number in [1e3, 1e7], not '" + v + "'").c_str());
     } else if (a == "-h" || a == "--help") {
       std::printf("usage: bench_mesh [--models DIR] [--only torus|fandisk|joint|bunny00] [--quick]\n"
-                  "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] [--cgal-manifold]\n"
+                  "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] [--cgal-manifold] [--cgal-graded]\n"
                   "                  [--scale [--scale-max N]] [--tricks]\n"
                   "(details: the comment at the top of bench/bench_mesh.cpp)\n");
       return 0;
@@ -919,6 +976,8 @@ int main(int argc, char** argv) {
       } catch (const std::exception& e) {
         tuned.error = e.what();
       }
+      g_grade_k = m.gradation;
+      g_grade_n = m.n;
       if (volume > 0) tuned = tune_cgal(m.path, m.cgal_features, m.n, volume);
       if (tuned.ok) {
         runs.clear();

@@ -105,10 +105,11 @@ TEST_CASE("vtm mesh: exit codes, and a failed run leaves the old output alone") 
   CHECK(run_vtm("mesh " + dir + "/missing.off -o x.mesh").exit_code == 66);
   CHECK(run_vtm("mesh " + torus + " -o x.mesh --teleport-every -1").exit_code == 64);
   CHECK(run_vtm("mesh " + torus + " -o x.mesh --selective -0.1").exit_code == 64);
+  CHECK(run_vtm("mesh " + torus + " -o x.mesh --capture-area -1").exit_code == 64);
   CHECK(run_vtm("mesh " + torus + " -o x.mesh --threads many").exit_code == 64);
   // The tricks' switches are taken (and reported).
   const auto tricks = run_vtm("mesh " + torus + " -n 300 -k 0 --no-refinement --selective 0.5 --teleport-every 2"
-                              " --no-sliver-removal --threads 1 -o " + dir + "/tricks.mesh");
+                              " --capture-area 0 --no-sliver-removal --threads 1 -o " + dir + "/tricks.mesh");
   CHECK(tricks.exit_code == 0);
   CHECK(tricks.out.find("selective        from iteration") != std::string::npos);
   CHECK(tricks.out.find("sliver removal") == std::string::npos);

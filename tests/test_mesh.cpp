@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <set>
 #include <vector>
 
@@ -285,6 +286,20 @@ TEST_CASE("selective optimisation: fewer vertex updates, a valid mesh without sl
   CHECK(mean_radius_ratio(sel) > 0.86);
 }
 
+// The A/B runs of the tricks' tests: s meshed with o, then with o changed.
+struct MeshPair {
+  vtm::TetMesh off, on;
+  vtm::MeshInfo off_info, on_info;
+};
+static MeshPair mesh_before_and_after(const vtm::Surface& s, vtm::Options o,
+                                      const std::function<void(vtm::Options&)>& change) {
+  MeshPair p;
+  p.off = vtm::mesh(s, o, &p.off_info);
+  change(o);
+  p.on = vtm::mesh(s, o, &p.on_info);
+  return p;
+}
+
 TEST_CASE("teleportation: fewer bad interior tets, a better worst one, the budget kept") {
   // Its effect is small and varies with the seed: judged over four seeds,
   // with the sliver removal off so that the optimisation's own tets show.
@@ -296,10 +311,8 @@ TEST_CASE("teleportation: fewer bad interior tets, a better worst one, the budge
     o.seed = seed;
     o.sliver_removal = false;
     o.teleport_every = 0;
-    vtm::MeshInfo off_info, on_info;
-    const vtm::TetMesh off = vtm::mesh(torus, o, &off_info);
-    o.teleport_every = 2;
-    const vtm::TetMesh on = vtm::mesh(torus, o, &on_info);
+    const auto [off, on, off_info, on_info] =
+        mesh_before_and_after(torus, o, [](vtm::Options& x) { x.teleport_every = 2; });
     check_valid(on);
     CHECK(off_info.teleported == 0);
     CHECK(on_info.teleported > 0);
@@ -315,4 +328,31 @@ TEST_CASE("teleportation: fewer bad interior tets, a better worst one, the budge
   }
   CHECK(bad_on < bad_off);
   CHECK(worst_on > worst_off);
+}
+
+TEST_CASE("capture threshold: interior vertices stop jumping onto the surface late in the optimisation") {
+  // Without it, some 25 interior vertices of the torus become boundary
+  // vertices after the boundary balancing is over, each a jump of most of
+  // an edge that the last iterations must absorb.
+  const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
+  for (uint64_t seed : {1, 2}) {
+    vtm::Options o = uniform(1000);
+    o.seed = seed;
+    o.capture_area = 0;
+    const auto [paper, m, paper_info, info] =
+        mesh_before_and_after(torus, o, [](vtm::Options& x) { x.capture_area = 0.1; });
+    check_valid(m);
+    MESSAGE("seed " << seed << ": late captures " << paper_info.late_captures << " -> " << info.late_captures
+                    << " (" << info.captures_refused << " refusals), mean radius ratio " << mean_radius_ratio(paper)
+                    << " -> " << mean_radius_ratio(m));
+    CHECK(paper_info.captures_refused == 0);
+    CHECK(info.captures_refused > 0);
+    CHECK(paper_info.late_captures >= 10);
+    CHECK(4 * info.late_captures < paper_info.late_captures);
+    CHECK(std::abs(double(m.num_vertices()) - 1000) <= 10);
+    CHECK(vtm::quality_report(m, &torus).slivers == 0);
+  }
+  vtm::Options bad = uniform(1000);
+  bad.capture_area = -1;
+  CHECK_THROWS_AS(vtm::mesh(torus, bad), vtm::Error);
 }

@@ -21,6 +21,10 @@ struct ExtractStats {
   size_t unused_vertices = 0;  // dropped from the output
 };
 
+// The paper's keep rule (§3.7): a tet whose circumcenter is outside is kept
+// when it is nearer the boundary than this many circumradii.
+constexpr double kKeepDistance = 0.4;
+
 // Inputs:  dt         the Delaunay triangulation of the final points
 //          points     its vertices' coordinates (3 per vertex, dt's indices)
 //          tree       the input surface's tree (inside tests and distances)
@@ -33,6 +37,6 @@ struct ExtractStats {
 //          edge or at a vertex only, the smallest offending group of tets
 //          around it (kept or not) is flipped, until none is left.
 TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
-                     const AabbTree& tree, double threshold = 0.4, ExtractStats* stats = nullptr);
+                     const AabbTree& tree, double threshold = kKeepDistance, ExtractStats* stats = nullptr);
 
 }  // namespace vtm

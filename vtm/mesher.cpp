@@ -66,6 +66,8 @@ void check_options(const Options& o) {
   if (!(o.selective_move >= 0) || !std::isfinite(o.selective_move))
     throw Error(Error::Code::Usage, "the selective move threshold must be a finite number >= 0");
   if (o.teleport_every < 0) throw Error(Error::Code::Usage, "the teleportation period must be >= 0");
+  if (!(o.capture_area >= 0) || !std::isfinite(o.capture_area))
+    throw Error(Error::Code::Usage, "the capture threshold must be finite and >= 0");
   if (!(o.edge_length >= 0) || !std::isfinite(o.edge_length))
     throw Error(Error::Code::Usage, "the edge length must be a finite number > 0");
 }
@@ -251,6 +253,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   odt.mu_thread_safe = !options.sizing;
   odt.selective_move = options.selective_move;
   odt.teleport_every = options.teleport_every;
+  odt.capture_area = options.capture_area;
   odt.edge_scale = edge_scale;
   info.edge_scale = edge_scale;
   // The refinement stages run refinement_iterations each, the last stage
@@ -266,6 +269,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   std::vector<OdtIteration> record;
   std::vector<uint8_t> kinds;  // of every vertex at the last iteration
   std::vector<uint32_t> owners;  // each quadrature sample's nearest vertex, from stage to stage
+  size_t final_start = 0;        // the final stage's first iteration in record
   try {
     if (options.iterations > 0) {
       for (size_t stage = 0; stage < stages.size(); ++stage) {
@@ -277,6 +281,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
         o.teleport_every = last ? options.teleport_every : 0;
         if (!last) o.balance_every = 0;
         const int done = int(record.size());
+        if (last) final_start = record.size();
         o.on_iteration = [&](int iteration, double move) { return odt.on_iteration(done + iteration, move); };
         std::vector<OdtIteration> r = optimize(points, boundary, mu, o, dt, last ? &kinds : nullptr, &owners);
         record.insert(record.end(), r.begin(), r.end());
@@ -297,6 +302,8 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     const OdtIteration& it = record[i];
     if (it.selective && info.selective_from == 0) info.selective_from = int(i + 1);
     info.teleported += it.teleported;
+    info.captures_refused += it.refused;
+    if (i >= final_start + size_t(odt.balance_until * final_iterations)) info.late_captures += it.captured;
     info.vertex_updates += it.updated;
     info.sample_walks += it.walks;
     info.seconds_delaunay += it.seconds_delaunay;
@@ -322,7 +329,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   // §3.7: the inside tets.
   report(options, "extract");
   ExtractStats extract;
-  TetMesh result = extract_mesh(dt, points, tree, 0.4, &extract);
+  TetMesh result = extract_mesh(dt, points, tree, kKeepDistance, &extract);
   info.dropped_vertices = extract.unused_vertices;
   clock.lap("extract");
   if (info_out) *info_out = std::move(info);

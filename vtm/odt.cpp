@@ -104,6 +104,10 @@ void project_on_segments(const double* q, const uint32_t* e, const std::vector<d
 // this long (1 for a flat patch; 0.7 allows 45 degrees of curvature).
 constexpr double kOneSided = 0.7;
 
+// A tet with an edge longer than this many target edge lengths is not a tet
+// of a good interior: whether it is inside is tested (see the per-tet pass).
+constexpr double kLongTetEdges = 2.5;
+
 // Boundary balancing (see OdtOptions): which boundary vertices to move and
 // where. Returns pairs (vertex, destination tet), the vertices with the
 // smallest restricted Voronoi areas first, each sent to the centroid of a
@@ -283,9 +287,6 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     for (size_t s = 0; s < owner.size(); ++s) owner[s] = std::min<uint32_t>((*sample_owners)[s], uint32_t(n - 1));
   std::vector<uint32_t> corner_owner(boundary.corners.size() / 3, 0);
   std::vector<float> slack(owner.size(), -1.0f);  // see the owner pass
-  // The quadrature's skip rule (see the owner pass): the moves of the last
-  // iteration; all but the largest 1% (the jumpers) are within step_bound.
-  double step_bound = INFINITY;
   VertexGraph graph;
   // Moves are measured in target edge lengths (edge_scale * mu).
   const double edge_unit = options.edge_scale > 0 ? options.edge_scale : 1.0;
@@ -300,8 +301,9 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
   bool selective = false;
   std::vector<double> tet_rr, move(n), step(n);
   std::vector<float> near_step(n);
-  std::vector<uint8_t> tet_class, jumped(n, 1), dirty(n), seed(n), active(n), interior_vertex(n);
+  std::vector<uint8_t> tet_class, seed(n), active(n), interior_vertex(n);
   const int teleport_last = int(options.teleport_until * options.max_iterations);
+  std::vector<uint8_t> was_boundary(n, 0);  // a boundary vertex at the last iteration
 
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     OdtIteration it;
@@ -328,17 +330,12 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       const bool use_tree = iteration == 1 && !start_owners;
       PointTree tree(points.data(), use_tree ? n : 0);
       graph.build(dt);
-      // Dirty: a jumper or a (new) Delaunay neighbour of one. Near the
-      // others, the largest move around each vertex bounds how fast its
-      // samples' leads can shrink.
+      // The largest move around each vertex (its own and its new Delaunay
+      // neighbours', teleports included) bounds how fast the leads of its
+      // samples can shrink.
       for (size_t v = 0; v < n; ++v) {
-        uint8_t d = jumped[v];
         float m = float(step[v]);
-        for (uint32_t i = graph.start[v]; i < graph.start[v + 1]; ++i) {
-          d |= jumped[graph.adj[i]];
-          m = std::max(m, float(step[graph.adj[i]]));
-        }
-        dirty[v] = d;
+        for (uint32_t i = graph.start[v]; i < graph.start[v + 1]; ++i) m = std::max(m, float(step[graph.adj[i]]));
         near_step[v] = m * (1 + 1e-6f);  // rounded up, as the slack is down
       }
       std::atomic<size_t> walks{0};
@@ -348,14 +345,15 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       // twice the moves made since is still its owner: no walk needed
       // (slack = half that lead, less at each iteration the largest move
       // among its owner and the owner's neighbours, which are the vertices
-      // that can come near first). The few vertices that moved more than
-      // step_bound (the jumpers: flips between boundary and interior,
-      // balancing, teleports) can take or lose samples around their old
-      // and new places: the samples of the jumpers and of their new
-      // neighbours walk. (A sample that a vertex farther away takes keeps
-      // its old owner until its slack runs out: a rare, bounded error of
-      // the quadrature, not of the mesh.)
-      parallel_for(ns + nc, threads, 65536, [&](size_t begin, size_t end) {
+      // that can come near first). A vertex that jumps (a flip between
+      // boundary and interior, balancing, a teleport) thus makes the
+      // samples of its new neighbours and its own walk. (A sample that a
+      // vertex farther away takes keeps its old owner until its slack runs
+      // out: a rare, bounded error of the quadrature, not of the mesh.)
+      parallel_for(ns + nc, threads, 32768, [&](size_t begin, size_t end) {
+        // One atomic add per chunk: a counter shared by the threads and
+        // bumped at every walk cost as much as the walks themselves.
+        size_t chunk_walks = 0;
         for (size_t s = begin; s < end; ++s) {
           const double* p = s < ns ? &boundary.surface_points[3 * s] : &boundary.crease_points[3 * (s - ns)];
           if (use_tree) {
@@ -363,17 +361,18 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
             slack[s] = -1;
             continue;
           }
-          if (iteration > 1 && !dirty[owner[s]] && slack[s] > 0) {
+          if (iteration > 1 && slack[s] > 0) {
             slack[s] -= near_step[owner[s]];
             if (slack[s] > 0) continue;
           }
-          walks.fetch_add(1, std::memory_order_relaxed);
+          ++chunk_walks;
           double second2 = INFINITY;
           owner[s] = walk_to_nearest(graph, points.data(), p, owner[s], &second2);
           const double first = std::sqrt(distance2(&points[3 * size_t(owner[s])], p));
           // Rounded down, so float storage never overstates the slack.
           slack[s] = std::isfinite(second2) ? float(0.5 * (std::sqrt(second2) - first) * (1 - 1e-6)) : -1.0f;
         }
+        walks.fetch_add(chunk_walks, std::memory_order_relaxed);
       });
       it.walks = use_tree ? ns + nc : walks.load();
       std::fill(area.begin(), area.end(), 0.0);
@@ -406,6 +405,18 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
         }
       }
 
+      // The capture threshold (see OdtOptions::capture_area): an interior
+      // vertex that takes only a sliver of the surface stays interior.
+      if (options.capture_area > 0 && options.edge_scale > 0 && iteration > 1) {
+        const double least = options.capture_area * 0.8660254037844386 * options.edge_scale * options.edge_scale;
+        for (size_t v = 0; v < n; ++v) {
+          if (was_boundary[v] || surface[4 * v + 3] == 0 || crease[4 * v + 3] > 0 || area[v] >= least) continue;
+          std::fill(&surface[4 * v], &surface[4 * v] + 4, 0.0);
+          area[v] = 0;
+          if (!normal_sum.empty()) std::fill(&normal_sum[3 * v], &normal_sum[3 * v] + 3, 0.0);
+          ++it.refused;
+        }
+      }
       // Corners pin their nearest vertex (infinite weight); two corners never
       // share one vertex: the second takes the nearest free neighbour.
       const size_t ncorner = boundary.corners.size() / 3;
@@ -431,6 +442,11 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
           ++it.pinned;
         }
       }
+    }
+    for (size_t v = 0; v < n; ++v) {
+      const bool b = surface[4 * v + 3] > 0 || crease[4 * v + 3] > 0 || pin[v] >= 0;
+      it.captured += iteration > 1 && b && !was_boundary[v];
+      was_boundary[v] = b;
     }
     it.seconds_quadrature = seconds_since(t0);
 
@@ -476,12 +492,18 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
         tet_weight[t] = volume / (m * m * m);
         tet_inside[t] = 0;
         if (bmode || need_rr) {
-          // Inside tets: those with an interior vertex, or whose centroid is
-          // inside the domain.
+          // Inside tets: those whose centroid is inside the domain. A tet
+          // with an interior vertex is taken to be inside without the test,
+          // unless it is long (an edge over kLongTetEdges target edges): at
+          // a concavity the star of an interior vertex of the first layer
+          // can reach across the outside, and one such tet, with its large
+          // volume, pulled boundary vertices tens of edges away (bunny00 at
+          // 2e5 vertices and more).
           int on_boundary = 0;
           for (int k = 0; k < 4; ++k)
             on_boundary += surface[4 * size_t(v[k]) + 3] > 0 || crease[4 * size_t(v[k]) + 3] > 0 || pin[v[k]] >= 0;
-          const bool in = on_boundary < 4 || inside(*boundary.tree, g);
+          const double long_edge = kLongTetEdges * edge_unit * m;
+          const bool in = (on_boundary < 4 && longest2 <= long_edge * long_edge) || inside(*boundary.tree, g);
           tet_inside[t] = bmode && on_boundary > 0 && in;
           if (need_rr) {
             tet_class[t] = on_boundary == 0 ? kInteriorTet
@@ -600,20 +622,14 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       it.boundary += pin[v] >= 0 || crease[4 * v + 3] > 0 || surface[4 * v + 3] > 0;
       max_move = std::max(max_move, move[v]);
     }
-    {
-      std::vector<double> sorted(step);
-      const size_t rank = std::min(n - 1, n - n / 100 - 1);
-      std::nth_element(sorted.begin(), sorted.begin() + ptrdiff_t(rank), sorted.end());
-      step_bound = sorted[rank];
-      for (size_t v = 0; v < n; ++v) jumped[v] = step[v] > step_bound;
-    }
     for (size_t i = 0; i < teleport.size(); i += 2) {
+      const size_t v = teleport[i];
       const auto q = dt.tet_vertices(teleport[i + 1]);
-      double* p = &next[3 * size_t(teleport[i])];
+      double* p = &next[3 * v];
       for (int k = 0; k < 3; ++k)
         p[k] = 0.25 * (points[3 * size_t(q[0]) + k] + points[3 * size_t(q[1]) + k] +
                        points[3 * size_t(q[2]) + k] + points[3 * size_t(q[3]) + k]);
-      jumped[teleport[i]] = 1;
+      step[v] = std::sqrt(distance2(p, &points[3 * v]));  // for the quadrature's skip rule
     }
     points.swap(next);
     // Selective from the next iteration on, once 90% of the moves are small.

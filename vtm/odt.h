@@ -46,6 +46,18 @@ struct OdtOptions {
   // boundary come out markedly better (torus 1K: mean radius ratio 0.865 ->
   // 0.887). 0 gives the paper's rule.
   double boundary_odt = 0.5;
+  // The capture threshold: from the second iteration on, an interior
+  // vertex becomes a boundary vertex only if its samples cover at least
+  // capture_area times the hexagonal cell of the lattice of edge
+  // edge_scale * mu (relative to mu^2). An interior vertex near the surface
+  // often takes a sliver of it (a few % of a cell), jumps most of an edge
+  // onto the surface, and leaves a hole in the interior layer and a crowd
+  // on the surface: slivers on both sides, and a boundary that keeps
+  // growing after balancing ends (bunny00 at 49K, K = 1: some 10 such
+  // captures per iteration to the last one). Below the threshold its
+  // samples are left out of that iteration's CCVT. 0 gives the paper's
+  // rule (any sample makes a boundary vertex).
+  double capture_area = 0.1;
   // Selective optimisation (§3.6): once the bulk of the vertices (the 90th
   // percentile of the moves) moves less than selective_move edge lengths,
   // and boundary balancing is over, each iteration updates only the
@@ -82,6 +94,8 @@ struct OdtIteration {
   size_t pinned = 0;         // vertices pinned to corners
   size_t balanced = 0;       // boundary vertices moved into the interior
   size_t teleported = 0;     // vertices teleported to bad interior tets
+  size_t captured = 0;       // interior vertices that became boundary vertices
+  size_t refused = 0;        // interior vertices kept interior by capture_area
   size_t updated = 0;        // vertices whose position was recomputed (all, unless selective)
   size_t walks = 0;          // quadrature samples that searched their nearest vertex
   bool selective = false;    // a selective iteration

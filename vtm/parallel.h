@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <exception>
 #include <thread>
@@ -20,25 +21,34 @@ inline unsigned engine_threads() {
 
 // Calls body(begin, end) on contiguous chunks of [0, n), on up to `threads`
 // threads (the calling one included); chunks are not smaller than `grain`.
-// The first exception thrown by a chunk is rethrown after all have ended.
+// There are up to 4 chunks per thread, handed out in turn to whichever
+// thread is free, so one slow chunk (e.g. samples that all need a walk) does
+// not leave the other threads idle; which thread runs a chunk never changes
+// what the chunk writes. The first exception thrown by a chunk (in chunk
+// order) is rethrown after all have ended.
 template <class Body>
 void parallel_for(size_t n, unsigned threads, size_t grain, Body&& body) {
-  const size_t chunks = std::max<size_t>(1, std::min<size_t>(threads, (n + grain - 1) / std::max<size_t>(grain, 1)));
-  if (chunks <= 1) {
+  const size_t most = n / std::max<size_t>(grain, 1);  // chunks of at least grain
+  if (threads <= 1 || most <= 1) {
     body(size_t(0), n);
     return;
   }
-  std::vector<std::thread> pool;
+  const size_t chunks = std::min<size_t>(most, 4 * size_t(threads));
+  const size_t workers = std::min<size_t>(threads, chunks);
   std::vector<std::exception_ptr> errors(chunks);
-  auto run = [&](size_t c) {
-    try {
-      body(n * c / chunks, n * (c + 1) / chunks);
-    } catch (...) {
-      errors[c] = std::current_exception();
+  std::atomic<size_t> next{0};
+  auto run = [&] {
+    for (size_t c; (c = next.fetch_add(1, std::memory_order_relaxed)) < chunks;) {
+      try {
+        body(n * c / chunks, n * (c + 1) / chunks);
+      } catch (...) {
+        errors[c] = std::current_exception();
+      }
     }
   };
-  for (size_t c = 1; c < chunks; ++c) pool.emplace_back(run, c);
-  run(0);
+  std::vector<std::thread> pool;
+  for (size_t w = 1; w < workers; ++w) pool.emplace_back(run);
+  run();
   for (std::thread& t : pool) t.join();
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);

@@ -166,20 +166,17 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
     }
     place(pos, node);
   };
-  auto candidate = [&](size_t node, uint32_t s) {
-    const int i = int(node % size_t(grid.n[0]));
-    const int j = int((node / size_t(grid.n[0])) % size_t(grid.n[1]));
-    const int k = int(node / (size_t(grid.n[0]) * size_t(grid.n[1])));
-    double x[3];
-    grid.position(i, j, k, x);
+  // Sample s's value at node, whose position is x.
+  auto candidate = [&](const double* x, uint32_t s) {
     const double* p = &samples.xyz[3 * size_t(s)];
     const double d = std::sqrt((x[0] - p[0]) * (x[0] - p[0]) + (x[1] - p[1]) * (x[1] - p[1]) +
                                (x[2] - p[2]) * (x[2] - p[2]));
     return float(K * d + samples.lfs[s]);
   };
-  auto offer = [&](size_t node, uint32_t s) {
+  // Offers sample s to the node, whose position is x.
+  auto offer = [&](size_t node, const double* x, uint32_t s) {
     if (where[node] == kFrozen) return;
-    const float v = candidate(node, s);
+    const float v = candidate(x, s);
     if (v < best[node] || (v == best[node] && s < buddy[node])) {
       best[node] = v;
       buddy[node] = s;
@@ -217,7 +214,11 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
     }
     for (int dz = 0; dz < 2; ++dz)
       for (int dy = 0; dy < 2; ++dy)
-        for (int dx = 0; dx < 2; ++dx) offer(grid.index(c[0] + dx, c[1] + dy, c[2] + dz), s);
+        for (int dx = 0; dx < 2; ++dx) {
+          double x[3];
+          grid.position(c[0] + dx, c[1] + dy, c[2] + dz, x);
+          offer(grid.index(c[0] + dx, c[1] + dy, c[2] + dz), x, s);
+        }
   }
   const size_t sx = 1, sy = size_t(grid.n[0]), sz = size_t(grid.n[0]) * size_t(grid.n[1]);
   while (!heap.empty()) {
@@ -240,16 +241,21 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
     // torus and sphere (tests/test_sizing_props.cpp), where kClose = 8
     // gave 1.5% on the box and the buddy alone 7%.
     const uint32_t* also = &close[kClose * size_t(s)];
-    auto offer_all = [&](size_t nb) {
-      offer(nb, s);
-      for (int c = 0; c < kClose; ++c) offer(nb, also[c]);
+    // The neighbour's position once for its 17 candidates (and none for a
+    // frozen one): this loop is the whole cost of the march.
+    auto offer_all = [&](size_t nb, int a, int b, int c) {
+      if (where[nb] == kFrozen) return;
+      double x[3];
+      grid.position(a, b, c, x);
+      offer(nb, x, s);
+      for (int q = 0; q < kClose; ++q) offer(nb, x, also[q]);
     };
-    if (i > 0) offer_all(node - sx);
-    if (i + 1 < grid.n[0]) offer_all(node + sx);
-    if (j > 0) offer_all(node - sy);
-    if (j + 1 < grid.n[1]) offer_all(node + sy);
-    if (k > 0) offer_all(node - sz);
-    if (k + 1 < grid.n[2]) offer_all(node + sz);
+    if (i > 0) offer_all(node - sx, i - 1, j, k);
+    if (i + 1 < grid.n[0]) offer_all(node + sx, i + 1, j, k);
+    if (j > 0) offer_all(node - sy, i, j - 1, k);
+    if (j + 1 < grid.n[1]) offer_all(node + sy, i, j + 1, k);
+    if (k > 0) offer_all(node - sz, i, j, k - 1);
+    if (k + 1 < grid.n[2]) offer_all(node + sz, i, j, k + 1);
   }
   out.mu = std::move(best);
   return out;

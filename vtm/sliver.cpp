@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 
+#include "extract.h"
 #include "inside.h"
 #include "parallel.h"
 #include "quality.h"
@@ -23,16 +25,28 @@ class Remover {
 
   // Is a tet judged? Those with an interior vertex; and of the tets of
   // four boundary vertices, those whose centroid lies inside the domain
-  // and deeper than a tenth of an edge. That leaves out the outside tets
-  // and the flat caps on the surface, which the extraction drops or peels
-  // (extract.cpp), and keeps the wedges across a crease, which stay.
+  // and deeper than a tenth of an edge, and that the extraction keeps (its
+  // circumcenter inside, or outside but nearer the surface than
+  // kKeepDistance circumradii). That leaves out the outside tets and the
+  // flat caps on the surface, which the extraction drops or peels
+  // (extract.cpp), and keeps the wedges across a crease, which stay. (Flat
+  // caps a little deeper than the tenth, with their circumcenters far out,
+  // used to count: they are never in the output, yet as the worst judged
+  // tets they decided which round's state was the best.)
   bool counts(const uint32_t* v, const double* const* p) const {
     for (int k = 0; k < 4; ++k)
       if (kinds_[v[k]] == kInteriorVertex) return true;
     double g[3];
     for (int k = 0; k < 3; ++k) g[k] = 0.25 * (p[0][k] + p[1][k] + p[2][k] + p[3][k]);
     const double depth = 0.1 * edge_scale_ * mu_(g);
-    return inside(tree_, g) && tree_.closest(g, depth * depth).triangle == AabbTree::kNone;
+    if (!inside(tree_, g) || tree_.closest(g, depth * depth).triangle != AabbTree::kNone) return false;
+    double c[3];
+    vtm_delaunay::circumcenter(p[0], p[1], p[2], p[3], c);
+    if (!std::isfinite(c[0] + c[1] + c[2])) return false;
+    if (inside(tree_, c)) return true;
+    const double r2 = (c[0] - p[0][0]) * (c[0] - p[0][0]) + (c[1] - p[0][1]) * (c[1] - p[0][1]) +
+                      (c[2] - p[0][2]) * (c[2] - p[0][2]);
+    return tree_.closest(c, kKeepDistance * kKeepDistance * r2).triangle != AabbTree::kNone;
   }
 
   // counts() remembered per vertex set while one vertex's candidates are
@@ -286,20 +300,41 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
   // would most likely fail again, and most of the work is such retries.
   std::vector<uint64_t> moved_at(points.size() / 3, 0), failed_at(points.size() / 3, 0);
   uint64_t sequence = 0;
-  // The best state seen (worst judged tet, then fewest slivers): a round
-  // can also make a new sliver somewhere, and the last round is not always
-  // the best.
+  // The best state seen: a round can also make a new sliver somewhere, and
+  // the last round is not always the best. States are ranked by their
+  // judged tets below the report's sliver bar, then by the worst one, then
+  // by those below the target. (Ranked by the worst tet first, a big mesh
+  // with one sliver no round can fix, and a worst tet that wobbles by
+  // 1e-4 from round to round, threw all its rounds away: 10^6 vertices,
+  // 24K moves undone.)
+  struct State {
+    size_t below_bar = SIZE_MAX;
+    double worst = -1;
+    size_t count = SIZE_MAX;
+    bool better_than(const State& o) const {
+      if (below_bar != o.below_bar) return below_bar < o.below_bar;
+      if (worst != o.worst) return worst > o.worst;
+      return count < o.count;
+    }
+  };
+  auto state_of = [&](const std::vector<std::pair<double, uint32_t>>& bad) {
+    State st;
+    st.below_bar = size_t(std::lower_bound(bad.begin(), bad.end(),
+                                           std::make_pair(QualityReport::kSliverRadiusRatio, uint32_t(0))) -
+                          bad.begin());
+    st.worst = bad.empty() ? options.target : bad.front().first;
+    st.count = bad.size();
+    return st;
+  };
   std::vector<double> best_points;
-  double best_worst = -1;
-  size_t best_count = 0;
+  State best;
   for (int round = 0; round < options.rounds; ++round) {
     const auto bad = scan.slivers(dt, options.target, threads);
     if (round == 0) stats.slivers_before = bad.size();
     stats.slivers_after = bad.size();
-    const double worst = bad.empty() ? options.target : bad.front().first;
-    if (worst > best_worst || (worst == best_worst && bad.size() < best_count)) {
-      best_worst = worst;
-      best_count = bad.size();
+    const State now = state_of(bad);
+    if (now.better_than(best)) {
+      best = now;
       best_points = points;
     }
     if (bad.empty()) break;
@@ -391,8 +426,7 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
     if (moved == 0) break;
   }
   auto bad = scan.slivers(dt, options.target, threads);
-  const double worst = bad.empty() ? options.target : bad.front().first;
-  if (worst < best_worst || (worst == best_worst && bad.size() > best_count)) {
+  if (best.better_than(state_of(bad))) {
     points = best_points;
     dt.rebuild(points.data());
     bad = scan.slivers(dt, options.target, threads);

@@ -37,6 +37,9 @@ const char* kMeshHelp =
     "                         M edge lengths (e.g. 0.02; default 0: off)\n"
     "  --teleport-every P     teleport vertices to the worst interior tets every\n"
     "                         P iterations (default 0: off)\n"
+    "  --capture-area A       an interior vertex becomes a boundary vertex only if\n"
+    "                         its share of the surface is at least A of a typical\n"
+    "                         boundary vertex's (default 0.1; 0: the paper's rule)\n"
     "  --no-sliver-removal    keep the optimisation's last positions\n"
     "  --threads T            threads of the parallel passes (default 0: all\n"
     "                         cores, at most 8; the mesh does not depend on it)\n"
@@ -101,9 +104,12 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
     if (info.slivers_before)
       std::printf("  sliver removal   %zu tets below radius ratio 0.4 -> %zu, %zu vertex moves\n",
                   info.slivers_before, info.slivers_after, info.sliver_moves);
-    if (run.verbose)
+    if (run.verbose) {
       std::printf("    split          Delaunay %.3f s, quadrature %.3f s, updates %.3f s\n",
                   info.seconds_delaunay, info.seconds_quadrature, info.seconds_update);
+      std::printf("    captures       %zu refused by the capture threshold, %zu after balancing\n",
+                  info.captures_refused, info.late_captures);
+    }
     if (info.selective_from)
       std::printf("  selective        from iteration %d (%zu vertex updates in all)\n", info.selective_from,
                   info.vertex_updates);
@@ -164,6 +170,9 @@ int run_mesh(Args& args) {
     } else if (a == "--selective") {
       run.options.selective_move = args.number(a);
       if (!(run.options.selective_move >= 0)) throw UsageError{a + " must be >= 0"};
+    } else if (a == "--capture-area") {
+      run.options.capture_area = args.number(a);
+      if (!(run.options.capture_area >= 0)) throw UsageError{a + " must be >= 0"};
     } else if (a == "--teleport-every") {
       run.options.teleport_every = int(args.integer(a, 0, 100000));
     } else if (a == "--no-sliver-removal") {
