@@ -114,9 +114,15 @@ struct Options {
   // fraction of the budget and add refinement_growth (50%) more vertices at
   // the circumcenters of the largest tets (relative to the sizing) after
   // every refinement_iterations iterations, until the budget is reached;
-  // then run `iterations` more. Used from refinement_min_vertices up; off:
-  // all vertices from the start.
-  bool refinement = true;
+  // then run `iterations` more. Used from refinement_min_vertices up; never:
+  // all vertices from the start. automatic uses it when the surface has
+  // sharp features (creases or corners): there it lifts the quality
+  // (fandisk's minimum radius ratio 0.38 -> 0.40 and joint's mean
+  // 0.861 -> 0.871, over 3 seeds), while on smooth surfaces it gives the
+  // same quality in more time (torus 0.887 either way in 1.2x the time,
+  // bunny00 49K 0.875 either way in 1.3x).
+  enum class Refinement { automatic, always, never };
+  Refinement refinement = Refinement::automatic;
   double refinement_growth = 0.5;
   int refinement_iterations = 6;
   size_t refinement_min_vertices = 600;
@@ -183,6 +189,7 @@ struct MeshInfo {
   int grid[3] = {0, 0, 0};                // sizing grid nodes
   double edge_scale = 0;                  // target edge length = edge_scale * mu(x)
   int iterations = 0;                     // optimisation iterations run
+  bool refinement = false;                // the refinement schedule was used (Options::refinement)
   // The optimisation's time split, summed over its iterations.
   double seconds_delaunay = 0, seconds_quadrature = 0, seconds_update = 0;
   double last_move = 0;                   // largest relative move of the last one

@@ -25,7 +25,7 @@
 //   --scale-max N  the largest size of --scale (default 1e5; 1e6 adds 10^6)
 //   --tricks       vtm alone on each model (or --only's), once with the
 //                  defaults, then with one trick of §3.6 changed at a time:
-//                  refinement off, selective optimisation on, sliver removal
+//                  refinement always and never, selective optimisation on, sliver removal
 //                  off, capture threshold off, teleportation on, one thread;
 //                  quality and time side by side
 //   --cgal-edge E, --cgal-distance D, --cgal-manifold
@@ -816,7 +816,8 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
   };
   const std::vector<Variant> variants = {
       {"defaults", {}},
-      {"no refinement", [](vtm::Options& o) { o.refinement = false; }},
+      {"refinement always", [](vtm::Options& o) { o.refinement = vtm::Options::Refinement::always; }},
+      {"refinement never", [](vtm::Options& o) { o.refinement = vtm::Options::Refinement::never; }},
       {"+ selective 0.02", [](vtm::Options& o) { o.selective_move = 0.02; }},
       {"no sliver removal", [](vtm::Options& o) { o.sliver_removal = false; }},
       {"no capture threshold", [](vtm::Options& o) { o.capture_area = 0; }},

@@ -112,6 +112,7 @@ TEST_CASE("a cube keeps its corners and edges") {
   check_valid(m);
   CHECK(info.corners == 8);
   CHECK(info.crease_edges == 12 * 4);
+  CHECK(info.refinement);  // automatic: on for a surface with sharp features
   // Every corner of the cube is a mesh vertex, exactly.
   for (int c = 0; c < 8; ++c) {
     const double p[3] = {double(c & 1), double((c >> 1) & 1), double((c >> 2) & 1)};
@@ -236,14 +237,23 @@ TEST_CASE("the tricks of §3.6: each runs, keeps the mesh valid, and does its jo
   CHECK(min_rr(with) > min_rr(without));
   CHECK(min_rr(with) >= 0.25);
   CHECK(with.num_vertices() == without.num_vertices());
-  // Refinement off: all vertices from the start; still valid, on budget.
-  o = uniform(1000);
-  o.refinement = false;
-  vtm::MeshInfo flat_info;
-  const vtm::TetMesh flat = vtm::mesh(torus, o, &flat_info);
-  check_valid(flat);
-  CHECK(std::abs(double(flat.num_vertices()) - 1000) <= 10);
-  CHECK(flat_info.iterations < with_info.iterations);  // no refinement stages
+  // Refinement: `always` runs the stages (more iterations), `never` puts
+  // all vertices in from the start; both valid and on budget. `automatic`
+  // (the default) skips them on the smooth torus.
+  CHECK_FALSE(with_info.refinement);
+  for (auto mode : {vtm::Options::Refinement::always, vtm::Options::Refinement::never}) {
+    o = uniform(1000);
+    o.refinement = mode;
+    vtm::MeshInfo info;
+    const vtm::TetMesh m = vtm::mesh(torus, o, &info);
+    check_valid(m);
+    CHECK(std::abs(double(m.num_vertices()) - 1000) <= 10);
+    CHECK(info.refinement == (mode == vtm::Options::Refinement::always));
+    if (info.refinement)
+      CHECK(info.iterations > with_info.iterations);  // the stages' iterations come first
+    else
+      CHECK(info.iterations == with_info.iterations);  // the default's run, on a smooth surface
+  }
 }
 
 // Over the tets with no vertex on the boundary: the worst radius ratio and
@@ -311,6 +321,10 @@ TEST_CASE("teleportation: fewer bad interior tets, a better worst one, the budge
     o.seed = seed;
     o.sliver_removal = false;
     o.teleport_every = 0;
+    // With the refinement schedule, where the trick was measured (README);
+    // on the torus without it there is little left to teleport to (the
+    // interior tets below 0.3 over these seeds: 3 either way).
+    o.refinement = vtm::Options::Refinement::always;
     const auto [off, on, off_info, on_info] =
         mesh_before_and_after(torus, o, [](vtm::Options& x) { x.teleport_every = 2; });
     check_valid(on);
@@ -331,9 +345,9 @@ TEST_CASE("teleportation: fewer bad interior tets, a better worst one, the budge
 }
 
 TEST_CASE("capture threshold: interior vertices stop jumping onto the surface late in the optimisation") {
-  // Without it, some 25 interior vertices of the torus become boundary
+  // Without it, some 28 interior vertices of the torus become boundary
   // vertices after the boundary balancing is over, each a jump of most of
-  // an edge that the last iterations must absorb.
+  // an edge that the last iterations must absorb; with it, 0 to 8.
   const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
   for (uint64_t seed : {1, 2}) {
     vtm::Options o = uniform(1000);
@@ -348,7 +362,7 @@ TEST_CASE("capture threshold: interior vertices stop jumping onto the surface la
     CHECK(paper_info.captures_refused == 0);
     CHECK(info.captures_refused > 0);
     CHECK(paper_info.late_captures >= 10);
-    CHECK(4 * info.late_captures < paper_info.late_captures);
+    CHECK(2 * info.late_captures < paper_info.late_captures);
     CHECK(std::abs(double(m.num_vertices()) - 1000) <= 10);
     CHECK(vtm::quality_report(m, &torus).slivers == 0);
   }

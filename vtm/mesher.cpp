@@ -198,8 +198,11 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   // fraction of the budget at first.
   report(options, "sampling");
   std::vector<size_t> stages{n};  // the vertex count of each stage, last = n
-  if (options.refinement && n >= options.refinement_min_vertices && options.refinement_growth > 0 &&
-      options.iterations > 0)
+  const bool refine = options.refinement == Options::Refinement::always ||
+                      (options.refinement == Options::Refinement::automatic &&
+                       (features.num_edges() > 0 || !features.corners.empty()));
+  info.refinement = refine;
+  if (refine && n >= options.refinement_min_vertices && options.refinement_growth > 0 && options.iterations > 0)
     while (double(stages.back()) / (1 + options.refinement_growth) >= double(options.refinement_min_vertices) / 2 &&
            stages.size() < 12)
       stages.push_back(size_t(std::llround(double(stages.back()) / (1 + options.refinement_growth))));

@@ -32,6 +32,8 @@ const char* kMeshHelp =
     "  --iterations I         optimisation iteration cap (default 50)\n"
     "  --tolerance T          stop when no vertex moves more than T * size (1e-3)\n"
     "  --seed S               seed of the random choices (default 1)\n"
+    "  --refinement           use the refinement schedule (default: only when the\n"
+    "                         surface has creases or corners)\n"
     "  --no-refinement        all vertices from the start (no refinement schedule)\n"
     "  --selective M          selective updates once 90% of the moves are below\n"
     "                         M edge lengths (e.g. 0.02; default 0: off)\n"
@@ -165,8 +167,10 @@ int run_mesh(Args& args) {
       if (!(run.options.tolerance >= 0)) throw UsageError{a + " must be >= 0"};
     } else if (a == "--max-grid-nodes") {
       run.options.max_grid_nodes = size_t(args.integer(a, 64, 2000000000LL));
+    } else if (a == "--refinement") {
+      run.options.refinement = vtm::Options::Refinement::always;
     } else if (a == "--no-refinement") {
-      run.options.refinement = false;
+      run.options.refinement = vtm::Options::Refinement::never;
     } else if (a == "--selective") {
       run.options.selective_move = args.number(a);
       if (!(run.options.selective_move >= 0)) throw UsageError{a + " must be >= 0"};
