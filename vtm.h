@@ -147,8 +147,8 @@ struct Options {
   // vertex to at least capture_area of a typical boundary vertex's share
   // of the surface. Most vertices that take less are interior vertices of
   // the first layer touching a gap; jumping onto the surface they leave
-  // slivers behind (bunny00 49K, K = 1: mean radius ratio 0.873 -> 0.875,
-  // minimum 0.29 -> 0.40). 0 gives the paper's rule: any quadrature sample
+  // slivers behind (bunny00 49K, K = 1: mean radius ratio 0.873 -> 0.876,
+  // minimum 0.33 -> 0.40). 0 gives the paper's rule: any quadrature sample
   // makes its nearest vertex a boundary vertex.
   double capture_area = 0.1;
   // After the optimisation, move the vertices of the remaining slivers
