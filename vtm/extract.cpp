@@ -241,6 +241,17 @@ size_t peel_boundary_slivers(const Delaunay& dt, const std::vector<double>& poin
 
 }  // namespace
 
+int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, const double* c, const double* d,
+                       double threshold) {
+  double center[3];
+  vtm_delaunay::circumcenter(a, b, c, d, center);
+  const double r = std::sqrt((center[0] - a[0]) * (center[0] - a[0]) + (center[1] - a[1]) * (center[1] - a[1]) +
+                             (center[2] - a[2]) * (center[2] - a[2]));
+  if (!std::isfinite(r)) return 0;
+  if (inside(tree, center)) return 1;
+  return tree.closest(center, threshold * threshold * r * r).distance < threshold * r ? 2 : 0;
+}
+
 TetMesh extract_mesh(const Delaunay& dt, const std::vector<double>& points, const AabbTree& tree,
                      double threshold, ExtractStats* stats_out) {
   ExtractStats stats;
@@ -249,20 +260,11 @@ TetMesh extract_mesh(const Delaunay& dt, const std::vector<double>& points, cons
   for (uint32_t t = 0; t < slots; ++t) {
     if (!dt.is_finite(t)) continue;
     const auto v = dt.tet_vertices(t);
-    double c[3];
-    const double* a = &points[3 * size_t(v[0])];
-    vtm_delaunay::circumcenter(a, &points[3 * size_t(v[1])], &points[3 * size_t(v[2])],
-                               &points[3 * size_t(v[3])], c);
-    const double r = std::sqrt((c[0] - a[0]) * (c[0] - a[0]) + (c[1] - a[1]) * (c[1] - a[1]) +
-                               (c[2] - a[2]) * (c[2] - a[2]));
-    if (!std::isfinite(r)) continue;
-    if (inside(tree, c)) {
-      keep[t] = 1;
-      ++stats.kept_inside;
-    } else if (tree.closest(c, threshold * threshold * r * r).distance < threshold * r) {
-      keep[t] = 1;
-      ++stats.kept_near;
-    }
+    const int rule = kept_by_extraction(tree, &points[3 * size_t(v[0])], &points[3 * size_t(v[1])],
+                                        &points[3 * size_t(v[2])], &points[3 * size_t(v[3])], threshold);
+    keep[t] = rule != 0;
+    stats.kept_inside += rule == 1;
+    stats.kept_near += rule == 2;
   }
   ManifoldRepair(dt, keep, stats).run();
   stats.peeled = peel_boundary_slivers(dt, points, keep, kPeelRadiusRatio);

@@ -25,6 +25,13 @@ struct ExtractStats {
 // when it is nearer the boundary than this many circumradii.
 constexpr double kKeepDistance = 0.4;
 
+// The keep rule for one tet (a, b, c, d): 1 if its circumcenter is inside
+// the domain, 2 if outside but nearer the boundary than threshold
+// circumradii, 0 if dropped (also for a flat tet, whose circumcenter is
+// not finite). The sliver removal judges tets by the same rule.
+int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, const double* c, const double* d,
+                       double threshold = kKeepDistance);
+
 // Inputs:  dt         the Delaunay triangulation of the final points
 //          points     its vertices' coordinates (3 per vertex, dt's indices)
 //          tree       the input surface's tree (inside tests and distances)

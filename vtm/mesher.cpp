@@ -306,7 +306,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     if (it.selective && info.selective_from == 0) info.selective_from = int(i + 1);
     info.teleported += it.teleported;
     info.captures_refused += it.refused;
-    if (i >= final_start + size_t(odt.balance_until * final_iterations)) info.late_captures += it.captured;
+    if (i >= final_start && it.balancing_over) info.late_captures += it.captured;
     info.vertex_updates += it.updated;
     info.sample_walks += it.walks;
     info.seconds_delaunay += it.seconds_delaunay;

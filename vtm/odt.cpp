@@ -190,7 +190,7 @@ enum TetClass : uint8_t { kInteriorTet = 0, kMixedTet = 1, kCapTet = 2, kOutside
 // tets of worst radius ratio below options.teleport_ratio, worst first; no
 // vertex of a destination moves, and each destination gets one vertex.
 std::vector<uint32_t> plan_teleport(const vtm_delaunay::Delaunay& dt, const std::vector<double>& cell,
-                                    const std::vector<uint8_t>& interior_vertex,
+                                    const std::vector<uint8_t>& is_boundary,
                                     const std::vector<double>& tet_rr, const std::vector<uint8_t>& tet_class,
                                     const OdtOptions& options) {
   const size_t n = cell.size();
@@ -203,7 +203,7 @@ std::vector<uint32_t> plan_teleport(const vtm_delaunay::Delaunay& dt, const std:
   std::sort(bad.begin(), bad.end());  // by ratio, then slot
   std::vector<uint32_t> sources;
   for (size_t v = 0; v < n; ++v)
-    if (interior_vertex[v] && cell[v] > 0) sources.push_back(uint32_t(v));
+    if (!is_boundary[v] && cell[v] > 0) sources.push_back(uint32_t(v));
   std::stable_sort(sources.begin(), sources.end(), [&](uint32_t a, uint32_t b) { return cell[a] < cell[b]; });
   const size_t most = std::max<size_t>(1, n / 1000);
   std::vector<uint8_t> blocked(n, 0);  // 1: vertex of a destination, 2: moving
@@ -301,13 +301,17 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
   bool selective = false;
   std::vector<double> tet_rr, move(n), step(n);
   std::vector<float> near_step(n);
-  std::vector<uint8_t> tet_class, seed(n), active(n), interior_vertex(n);
+  std::vector<uint8_t> tet_class, seed(n), active(n);
   const int teleport_last = int(options.teleport_until * options.max_iterations);
-  std::vector<uint8_t> was_boundary(n, 0);  // a boundary vertex at the last iteration
+  // Per vertex: is it a boundary vertex (surface, crease or corner)? Set
+  // once the quadrature has decided, so until then it is the last
+  // iteration's answer.
+  std::vector<uint8_t> is_boundary(n, 0);
 
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     OdtIteration it;
     it.selective = selective;
+    it.balancing_over = iteration > balance_last;
     auto t0 = clock::now();
     if (iteration == 1) {
       dt.build(points.data(), n);
@@ -410,7 +414,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       if (options.capture_area > 0 && options.edge_scale > 0 && iteration > 1) {
         const double least = options.capture_area * 0.8660254037844386 * options.edge_scale * options.edge_scale;
         for (size_t v = 0; v < n; ++v) {
-          if (was_boundary[v] || surface[4 * v + 3] == 0 || crease[4 * v + 3] > 0 || area[v] >= least) continue;
+          if (is_boundary[v] || surface[4 * v + 3] == 0 || crease[4 * v + 3] > 0 || area[v] >= least) continue;
           std::fill(&surface[4 * v], &surface[4 * v] + 4, 0.0);
           area[v] = 0;
           if (!normal_sum.empty()) std::fill(&normal_sum[3 * v], &normal_sum[3 * v] + 3, 0.0);
@@ -445,8 +449,9 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     }
     for (size_t v = 0; v < n; ++v) {
       const bool b = surface[4 * v + 3] > 0 || crease[4 * v + 3] > 0 || pin[v] >= 0;
-      it.captured += iteration > 1 && b && !was_boundary[v];
-      was_boundary[v] = b;
+      it.captured += iteration > 1 && b && !is_boundary[v];
+      it.boundary += b;
+      is_boundary[v] = b;
     }
     it.seconds_quadrature = seconds_since(t0);
 
@@ -500,8 +505,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
           // volume, pulled boundary vertices tens of edges away (bunny00 at
           // 2e5 vertices and more).
           int on_boundary = 0;
-          for (int k = 0; k < 4; ++k)
-            on_boundary += surface[4 * size_t(v[k]) + 3] > 0 || crease[4 * size_t(v[k]) + 3] > 0 || pin[v[k]] >= 0;
+          for (int k = 0; k < 4; ++k) on_boundary += is_boundary[v[k]];
           const double long_edge = kLongTetEdges * edge_unit * m;
           const bool in = (on_boundary < 4 && longest2 <= long_edge * long_edge) || inside(*boundary.tree, g);
           tet_inside[t] = bmode && on_boundary > 0 && in;
@@ -530,11 +534,9 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     if (balance) teleport = plan_balance(dt, points, area, crease, pin, mu, *boundary.tree, options);
     it.balanced = teleport.size() / 2;
     if (teleport_now) {
-      for (size_t v = 0; v < n; ++v)
-        interior_vertex[v] = pin[v] < 0 && crease[4 * v + 3] == 0 && surface[4 * v + 3] == 0;
       std::vector<double> cell(n);
       for (size_t v = 0; v < n; ++v) cell[v] = interior[4 * v + 3];
-      const std::vector<uint32_t> extra = plan_teleport(dt, cell, interior_vertex, tet_rr, tet_class, options);
+      const std::vector<uint32_t> extra = plan_teleport(dt, cell, is_boundary, tet_rr, tet_class, options);
       it.teleported = extra.size() / 2;
       teleport.insert(teleport.end(), extra.begin(), extra.end());
     }
@@ -557,7 +559,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     auto next_to_boundary = [&](size_t v) {
       for (uint32_t i = graph.start[v]; i < graph.start[v + 1]; ++i) {
         const uint32_t u = graph.adj[i];
-        if (pin[u] >= 0 || surface[4 * size_t(u) + 3] > 0 || crease[4 * size_t(u) + 3] > 0) return true;
+        if (is_boundary[u]) return true;
       }
       return false;
     };
@@ -619,7 +621,6 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     });
     for (size_t v = 0; v < n; ++v) {
       it.updated += updates(v);
-      it.boundary += pin[v] >= 0 || crease[4 * v + 3] > 0 || surface[4 * v + 3] > 0;
       max_move = std::max(max_move, move[v]);
     }
     for (size_t i = 0; i < teleport.size(); i += 2) {

@@ -95,6 +95,7 @@ struct OdtIteration {
   size_t balanced = 0;       // boundary vertices moved into the interior
   size_t teleported = 0;     // vertices teleported to bad interior tets
   size_t captured = 0;       // interior vertices that became boundary vertices
+  bool balancing_over = false;  // after the last boundary-balancing iteration (balance_until)
   size_t refused = 0;        // interior vertices kept interior by capture_area
   size_t updated = 0;        // vertices whose position was recomputed (all, unless selective)
   size_t walks = 0;          // quadrature samples that searched their nearest vertex

@@ -25,9 +25,8 @@ class Remover {
 
   // Is a tet judged? Those with an interior vertex; and of the tets of
   // four boundary vertices, those whose centroid lies inside the domain
-  // and deeper than a tenth of an edge, and that the extraction keeps (its
-  // circumcenter inside, or outside but nearer the surface than
-  // kKeepDistance circumradii). That leaves out the outside tets and the
+  // and deeper than a tenth of an edge, and that the extraction keeps
+  // (kept_by_extraction). That leaves out the outside tets and the
   // flat caps on the surface, which the extraction drops or peels
   // (extract.cpp), and keeps the wedges across a crease, which stay. (Flat
   // caps a little deeper than the tenth, with their circumcenters far out,
@@ -39,14 +38,8 @@ class Remover {
     double g[3];
     for (int k = 0; k < 3; ++k) g[k] = 0.25 * (p[0][k] + p[1][k] + p[2][k] + p[3][k]);
     const double depth = 0.1 * edge_scale_ * mu_(g);
-    if (!inside(tree_, g) || tree_.closest(g, depth * depth).triangle != AabbTree::kNone) return false;
-    double c[3];
-    vtm_delaunay::circumcenter(p[0], p[1], p[2], p[3], c);
-    if (!std::isfinite(c[0] + c[1] + c[2])) return false;
-    if (inside(tree_, c)) return true;
-    const double r2 = (c[0] - p[0][0]) * (c[0] - p[0][0]) + (c[1] - p[0][1]) * (c[1] - p[0][1]) +
-                      (c[2] - p[0][2]) * (c[2] - p[0][2]);
-    return tree_.closest(c, kKeepDistance * kKeepDistance * r2).triangle != AabbTree::kNone;
+    return inside(tree_, g) && tree_.closest(g, depth * depth).triangle == AabbTree::kNone &&
+           kept_by_extraction(tree_, p[0], p[1], p[2], p[3]) != 0;
   }
 
   // counts() remembered per vertex set while one vertex's candidates are
