@@ -25,10 +25,11 @@
 #include "vtm/svg.cpp"
 #include "vtm/png.cpp"
 #include "vtm/slice_picture.cpp"
-// §3.5 the minimisation; §3.7 the extraction; the pipeline.
+// §3.5 the minimisation; §3.7 the extraction; improvement; the pipeline.
 #include "vtm/odt.cpp"
 #include "vtm/sliver.cpp"
 #include "vtm/extract.cpp"
+#include "vtm/improve.cpp"
 #include "vtm/mesher.cpp"
 // Outputs: quality figures and mesh files.
 #include "vtm/quality.cpp"

@@ -155,6 +155,13 @@ struct Options {
   // (inside tets with radius ratio below 0.4) to nearby positions that
   // improve their worst tet; boundary vertices move in their tangent plane.
   bool sliver_removal = true;
+  // After the extraction, improve the mesh beyond Delaunay: remove interior
+  // edges whose tets are better re-triangulated (3-2 and larger flips), and
+  // smooth the vertices (interior ones freely, surface ones on the input
+  // surface; crease and corner vertices stay). Each change raises the mean
+  // radius ratio and lowers no local minimum (bunny00 49K, K = 1: mean
+  // radius ratio 0.876 -> 0.887). false keeps the Delaunay mesh.
+  bool improvement = true;
   // Threads for the parallel passes: 0 = the hardware's (at most 8). The
   // mesh does not depend on it, bit for bit.
   int threads = 0;
@@ -174,7 +181,7 @@ struct Options {
 
 // What vtm::mesh reports to the progress callback.
 struct Progress {
-  const char* phase = "";  // "surface", "sizing", "sampling", "optimise", "slivers", "extract"
+  const char* phase = "";  // "surface", "sizing", "sampling", "optimise", "slivers", "extract", "improve"
   int iteration = 0;       // in "optimise": from 1
   int iterations = 0;      // the cap
   double max_move = 0;     // in "optimise": the largest move / target edge length
@@ -200,6 +207,7 @@ struct MeshInfo {
   size_t vertex_updates = 0, sample_walks = 0;  // work done, summed over iterations
   size_t dropped_vertices = 0;            // unused after extraction
   size_t slivers_before = 0, slivers_after = 0, sliver_moves = 0;  // sliver removal
+  size_t improve_flips = 0, improve_moves = 0;  // mesh improvement: edge removals, vertex moves
   std::vector<std::pair<std::string, double>> seconds;  // per phase, in order
 };
 

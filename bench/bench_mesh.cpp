@@ -777,8 +777,8 @@ int run_scale(const std::string& dir, double max_n, int repeat) {
   }
   std::printf("== scale: vtm on %s, K = 1, median of %d run(s); per-iteration seconds of the optimisation\n",
               path.c_str(), repeat);
-  std::printf("%8s %8s %9s %5s %9s %9s %9s %9s %9s %9s %9s %8s %8s %13s\n", "N", "verts", "tets", "iter",
-              "dt/it", "quad/it", "upd/it", "optimise", "extract", "other", "total", "cpu", "peak MB",
+  std::printf("%8s %8s %9s %5s %9s %9s %9s %9s %9s %9s %9s %9s %8s %8s %13s\n", "N", "verts", "tets", "iter",
+              "dt/it", "quad/it", "upd/it", "optimise", "extract", "improve", "other", "total", "cpu", "peak MB",
               "rr min/mean");
   bool failed = false;
   for (double nd = 1e3; nd <= max_n * 1.0000001; nd *= 10) {
@@ -793,16 +793,17 @@ int run_scale(const std::string& dir, double max_n, int repeat) {
       continue;
     }
     const double it = std::max(1, r.iterations);
-    const double opt = r.phase("optimise"), ext = r.phase("extract");
-    std::printf("%8zu %8.0f %9.0f %5d %9.4f %9.4f %9.4f %9.3f %9.3f %9.3f %9.3f %8.3f %8.1f %6.4f/%6.4f\n",
+    const double opt = r.phase("optimise"), ext = r.phase("extract"), imp = r.phase("improve");
+    std::printf("%8zu %8.0f %9.0f %5d %9.4f %9.4f %9.4f %9.3f %9.3f %9.3f %9.3f %9.3f %8.3f %8.1f %6.4f/%6.4f\n",
                 n, r.vertices, r.tets, r.iterations, r.sec_delaunay / it, r.sec_quadrature / it,
-                r.sec_update / it, opt, ext, r.total - opt - ext, r.total, r.cpu, r.peak_mb, r.rr_min,
+                r.sec_update / it, opt, ext, imp, r.total - opt - ext - imp, r.total, r.cpu, r.peak_mb, r.rr_min,
                 r.rr_mean);
     std::fflush(stdout);
   }
   std::printf("(dt/it, quad/it, upd/it: the optimisation's Delaunay, quadrature and vertex-update seconds\n"
-              " per iteration; optimise and extract: the phases' totals; other: read, surface, sizing and\n"
-              " sampling; total: wall seconds from reading the file to the extracted mesh)\n");
+              " per iteration; optimise, extract and improve: the phases' totals; other: read, surface,\n"
+              " sizing, sampling and sliver removal; total: wall seconds from reading the file to the\n"
+              " final mesh)\n");
   return failed ? 70 : 0;
 }
 
@@ -820,14 +821,15 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
       {"refinement never", [](vtm::Options& o) { o.refinement = vtm::Options::Refinement::never; }},
       {"+ selective 0.02", [](vtm::Options& o) { o.selective_move = 0.02; }},
       {"no sliver removal", [](vtm::Options& o) { o.sliver_removal = false; }},
+      {"no improvement", [](vtm::Options& o) { o.improvement = false; }},
       {"no capture threshold", [](vtm::Options& o) { o.capture_area = 0; }},
       {"+ teleport every 5", [](vtm::Options& o) { o.teleport_every = 5; }},
       {"1 thread", [](vtm::Options& o) { o.threads = 1; }},
   };
   std::printf("bench_mesh --tricks: vtm %s, one trick changed at a time; median of %d run(s)\n", vtm::version(),
               repeat);
-  std::printf("%-8s %-20s %13s %7s %7s %9s %8s %8s %8s %7s\n", "model", "variant", "rr min/mean", "dih min",
-              "<0.25", "dist %", "optimise", "slivers", "total", "/dflt");
+  std::printf("%-8s %-20s %13s %7s %7s %9s %8s %8s %8s %8s %7s\n", "model", "variant", "rr min/mean", "dih min",
+              "<0.25", "dist %", "optimise", "slivers", "improve", "total", "/dflt");
   bool failed = false;
   for (const Model& m : models) {
     if (!only.empty() && only != m.name) continue;
@@ -847,12 +849,13 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
         continue;
       }
       if (base == 0) base = r.total;
-      std::printf("%-8s %-20s %6.3f/%6.4f %7.2f %7.0f %9.4f %8.3f %8.3f %8.3f %7.2f%s\n", m.name, v.name, r.rr_min,
-                  r.rr_mean, r.dih_min, r.slivers, r.dist_mean, r.phase("optimise"), r.phase("slivers"), r.total,
+      std::printf("%-8s %-20s %6.3f/%6.4f %7.2f %7.0f %9.4f %8.3f %8.3f %8.3f %8.3f %7.2f%s\n", m.name, v.name,
+                  r.rr_min, r.rr_mean, r.dih_min, r.slivers, r.dist_mean, r.phase("optimise"), r.phase("slivers"),
+                  r.phase("improve"), r.total,
                   r.total / base, r.problems > 0 ? "  INVALID" : "");
     }
   }
-  std::printf("(total: wall seconds from reading the file to the extracted mesh; /dflt: total over the\n"
+  std::printf("(total: wall seconds from reading the file to the final mesh; /dflt: total over the\n"
               " defaults' total; <0.25: tets with radius ratio below 0.25; dist: mean distance between the\n"
               " mesh boundary and the input, %% of the bounding-box diagonal)\n");
   return failed ? 70 : 0;

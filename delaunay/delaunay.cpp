@@ -710,45 +710,50 @@ void Delaunay::circumcenter(uint32_t t, double out[3]) const {
 }
 
 void Delaunay::vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj) const {
+  // Built first in the internal (insertion, spatially sorted) numbering:
+  // the tets of nearby slots have vertices close in memory, so the 12
+  // entries each tet scatters stay in cache. Then renumbered row by row.
   const size_t n = num_vertices();
-  start.assign(n + 1, 0);
   const uint32_t slots = uint32_t(num_tet_slots());
+  std::vector<uint32_t> row(n + 1, 0);
   for (uint32_t t = 0; t < slots; ++t)
     if (is_finite(t))
-      for (int k = 0; k < 4; ++k) start[tet_vertex(t, k) + 1] += 3;
-  for (size_t v = 0; v < n; ++v) start[v + 1] += start[v];
-  adj.resize(start[n]);
-  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+      for (int k = 0; k < 4; ++k) row[tets_[8 * size_t(t) + k] + 1] += 3;
+  for (size_t u = 0; u < n; ++u) row[u + 1] += row[u];
+  std::vector<uint32_t> near(row[n]);
+  std::vector<uint32_t> fill(row.begin(), row.end() - 1);
   for (uint32_t t = 0; t < slots; ++t) {
     if (!is_finite(t)) continue;
-    const auto v = tet_vertices(t);
+    const uint32_t* v = &tets_[8 * size_t(t)];
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j)
-        if (i != j) adj[fill[v[i]]++] = v[j];
+        if (i != j) near[fill[v[i]]++] = v[j];
   }
   // Each edge was listed once per tet around it (some 5 times): keep the
-  // first copy (a stamp per neighbour), then sort the short list.
+  // first copy (a stamp per neighbour), compacting in place.
   std::vector<uint32_t> stamp(n, kNone);
   size_t out = 0;
-  for (size_t v = 0; v < n; ++v) {
-    const size_t b = start[v], e = start[v + 1];
-    start[v] = uint32_t(out);
-    const size_t first = out;
+  for (size_t u = 0; u < n; ++u) {
+    const size_t b = row[u], e = row[u + 1];
+    row[u] = uint32_t(out);
     for (size_t i = b; i < e; ++i) {
-      const uint32_t u = adj[i];
-      if (stamp[u] == uint32_t(v)) continue;
-      stamp[u] = uint32_t(v);
-      // Insertion into the sorted run adj[first, out).
-      size_t k = out++;
-      while (k > first && adj[k - 1] > u) {
-        adj[k] = adj[k - 1];
-        --k;
-      }
-      adj[k] = u;
+      const uint32_t w = near[i];
+      if (stamp[w] == uint32_t(u)) continue;
+      stamp[w] = uint32_t(u);
+      near[out++] = w;
     }
   }
-  start[n] = uint32_t(out);
-  adj.resize(out);
+  row[n] = uint32_t(out);
+  // Input numbering: rows in input order, each sorted.
+  start.assign(n + 1, 0);
+  for (size_t u = 0; u < n; ++u) start[size_t(ids_[u]) + 1] = row[u + 1] - row[u];
+  for (size_t v = 0; v < n; ++v) start[v + 1] += start[v];
+  adj.resize(start[n]);
+  for (size_t u = 0; u < n; ++u) {
+    uint32_t* dst = adj.data() + start[ids_[u]];
+    for (size_t i = row[u]; i < row[u + 1]; ++i) *dst++ = ids_[near[i]];
+    std::sort(adj.data() + start[ids_[u]], dst);
+  }
 }
 
 std::string Delaunay::check(bool delaunay) const {

@@ -979,6 +979,33 @@ TEST_CASE("API: tets_around_vertex, vertex_tet, circumcenter, counts") {
       }
     }
     CHECK_MESSAGE(bad_cc == 0, "worst relative circumcenter error " << worst);
+
+    // vertex_graph: each vertex's neighbours along the finite tets' edges,
+    // sorted, without repeats; duplicates have none. Also after a rebuild
+    // with moved points (a new insertion order).
+    for (int pass = 0; pass < 2; ++pass) {
+      if (pass == 1) {
+        Points moved = p;
+        for (size_t i = 0; i < moved.size(); ++i) moved[i] += 1e-3 * std::sin(double(7 * i + 1));
+        D.rebuild(moved.data());
+      }
+      std::vector<std::set<uint32_t>> edges(n);
+      const std::vector<uint32_t> tets = D.finite_tets();
+      for (size_t t = 0; t < tets.size(); t += 4)
+        for (int i = 0; i < 4; ++i)
+          for (int j = 0; j < 4; ++j)
+            if (i != j) edges[tets[t + i]].insert(tets[t + j]);
+      std::vector<uint32_t> start, adj;
+      D.vertex_graph(start, adj);
+      REQUIRE(start.size() == n + 1);
+      CHECK(start[n] == adj.size());
+      size_t bad_graph = 0;
+      for (uint32_t v = 0; v < n; ++v) {
+        const std::vector<uint32_t> row(adj.begin() + start[v], adj.begin() + start[v + 1]);
+        if (row != std::vector<uint32_t>(edges[v].begin(), edges[v].end())) ++bad_graph;
+      }
+      CHECK(bad_graph == 0);
+    }
   }
 }
 

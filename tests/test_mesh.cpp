@@ -225,6 +225,7 @@ TEST_CASE("the tricks of §3.6: each runs, keeps the mesh valid, and does its jo
     return worst;
   };
   vtm::Options o = uniform(1000);
+  o.improvement = false;  // judged on the Delaunay mesh: the improvement would mask it
   vtm::MeshInfo with_info, without_info;
   const vtm::TetMesh with = vtm::mesh(torus, o, &with_info);
   o.sliver_removal = false;
@@ -312,7 +313,8 @@ static MeshPair mesh_before_and_after(const vtm::Surface& s, vtm::Options o,
 
 TEST_CASE("teleportation: fewer bad interior tets, a better worst one, the budget kept") {
   // Its effect is small and varies with the seed: judged over four seeds,
-  // with the sliver removal off so that the optimisation's own tets show.
+  // with the sliver removal and the improvement off so that the
+  // optimisation's own tets show.
   const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
   double worst_off = 1, worst_on = 1;
   int bad_off = 0, bad_on = 0;
@@ -320,6 +322,7 @@ TEST_CASE("teleportation: fewer bad interior tets, a better worst one, the budge
     vtm::Options o = uniform(1000);
     o.seed = seed;
     o.sliver_removal = false;
+    o.improvement = false;
     o.teleport_every = 0;
     // With the refinement schedule, where the trick was measured (README);
     // on the torus without it there is little left to teleport to (the

@@ -253,7 +253,7 @@ int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, c
 }
 
 TetMesh extract_mesh(const Delaunay& dt, const std::vector<double>& points, const AabbTree& tree,
-                     double threshold, ExtractStats* stats_out) {
+                     double threshold, ExtractStats* stats_out, std::vector<uint32_t>* source) {
   ExtractStats stats;
   const uint32_t slots = uint32_t(dt.num_tet_slots());
   std::vector<uint8_t> keep(slots, 0);
@@ -271,10 +271,12 @@ TetMesh extract_mesh(const Delaunay& dt, const std::vector<double>& points, cons
   if (stats.peeled) ManifoldRepair(dt, keep, stats).run();
 
   TetMesh mesh;
+  if (source) source->clear();
   std::vector<uint32_t> index(dt.num_vertices(), vtm_delaunay::kNone);
   auto use = [&](uint32_t v) {
     if (index[v] == vtm_delaunay::kNone) {
       index[v] = uint32_t(mesh.num_vertices());
+      if (source) source->push_back(v);
       mesh.points.insert(mesh.points.end(), &points[3 * size_t(v)], &points[3 * size_t(v)] + 3);
     }
     return index[v];

@@ -43,7 +43,10 @@ int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, c
 //          The boundary is a closed 2-manifold: where kept tets meet along an
 //          edge or at a vertex only, the smallest offending group of tets
 //          around it (kept or not) is flipped, until none is left.
+//          If source is given, it receives per output vertex its index in
+//          points.
 TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
-                     const AabbTree& tree, double threshold = kKeepDistance, ExtractStats* stats = nullptr);
+                     const AabbTree& tree, double threshold = kKeepDistance, ExtractStats* stats = nullptr,
+                     std::vector<uint32_t>* source = nullptr);
 
 }  // namespace vtm

@@ -7,6 +7,7 @@
 #include "../vtm.h"
 #include "aabb_tree.h"
 #include "extract.h"
+#include "improve.h"
 #include "features.h"
 #include "initial_sampling.h"
 #include "inside.h"
@@ -70,6 +71,23 @@ void check_options(const Options& o) {
     throw Error(Error::Code::Usage, "the capture threshold must be finite and >= 0");
   if (!(o.edge_length >= 0) || !std::isfinite(o.edge_length))
     throw Error(Error::Code::Usage, "the edge length must be a finite number > 0");
+}
+
+// What each output vertex may do in the improvement: off the boundary it
+// moves freely (unless the optimiser made it a crease or corner vertex);
+// on it, a surface vertex slides on the surface and any other stays.
+std::vector<VertexFreedom> improvement_freedom(const TetMesh& mesh, const std::vector<uint32_t>& source,
+                                               const std::vector<uint8_t>& kinds) {
+  std::vector<uint8_t> on_boundary(mesh.num_vertices(), 0);
+  for (uint32_t v : mesh.triangles) on_boundary[v] = 1;
+  std::vector<VertexFreedom> freedom(mesh.num_vertices(), VertexFreedom::fixed);
+  for (size_t v = 0; v < freedom.size(); ++v) {
+    const uint8_t kind = kinds.empty() ? uint8_t(on_boundary[v] ? kCornerVertex : kInteriorVertex) : kinds[source[v]];
+    if (kind == kCreaseVertex || kind == kCornerVertex) continue;
+    if (!on_boundary[v]) freedom[v] = VertexFreedom::free;
+    else if (kind == kSurfaceVertex) freedom[v] = VertexFreedom::on_surface;
+  }
+  return freedom;
 }
 
 double median_of(std::vector<double> v) {
@@ -332,9 +350,20 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   // §3.7: the inside tets.
   report(options, "extract");
   ExtractStats extract;
-  TetMesh result = extract_mesh(dt, points, tree, kKeepDistance, &extract);
+  std::vector<uint32_t> source;
+  TetMesh result = extract_mesh(dt, points, tree, kKeepDistance, &extract, &source);
   info.dropped_vertices = extract.unused_vertices;
   clock.lap("extract");
+
+  // Beyond the paper: flips and smoothing off the Delaunay mesh.
+  if (options.improvement) {
+    report(options, "improve");
+    const std::vector<VertexFreedom> freedom = improvement_freedom(result, source, kinds);
+    const ImproveStats is = improve_mesh(result, freedom, &tree);
+    info.improve_flips = is.flips;
+    info.improve_moves = is.moves;
+    clock.lap("improve");
+  }
   if (info_out) *info_out = std::move(info);
   return result;
 }

@@ -43,6 +43,8 @@ const char* kMeshHelp =
     "                         its share of the surface is at least A of a typical\n"
     "                         boundary vertex's (default 0.1; 0: the paper's rule)\n"
     "  --no-sliver-removal    keep the optimisation's last positions\n"
+    "  --no-improvement       keep the extracted Delaunay mesh (no flips and\n"
+    "                         smoothing after the extraction)\n"
     "  --threads T            threads of the parallel passes (default 0: all\n"
     "                         cores, at most 8; the mesh does not depend on it)\n"
     "  --max-grid-nodes M     memory cap of the sizing grid (default 33554432 nodes)\n"
@@ -106,6 +108,9 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
     if (info.slivers_before)
       std::printf("  sliver removal   %zu tets below radius ratio 0.4 -> %zu, %zu vertex moves\n",
                   info.slivers_before, info.slivers_after, info.sliver_moves);
+    if (info.improve_flips || info.improve_moves)
+      std::printf("  improvement      %zu edge removals, %zu vertex moves\n", info.improve_flips,
+                  info.improve_moves);
     if (run.verbose) {
       std::printf("    split          Delaunay %.3f s, quadrature %.3f s, updates %.3f s\n",
                   info.seconds_delaunay, info.seconds_quadrature, info.seconds_update);
@@ -181,6 +186,8 @@ int run_mesh(Args& args) {
       run.options.teleport_every = int(args.integer(a, 0, 100000));
     } else if (a == "--no-sliver-removal") {
       run.options.sliver_removal = false;
+    } else if (a == "--no-improvement") {
+      run.options.improvement = false;
     } else if (a == "--threads") {
       run.options.threads = int(args.integer(a, 0, 64));
     } else if (a == "--seed") {

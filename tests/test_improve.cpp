@@ -1,0 +1,205 @@
+// Mesh improvement after the extraction (vtm/improve.h): edge removal on
+// hand-made configurations, and flips plus smoothing on a torus mesh.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <set>
+#include <vector>
+
+#include "vtm.h"
+#include "vtm/aabb_tree.h"
+#include "vtm/improve.h"
+#include "vtm/quality.h"
+
+namespace {
+
+using vtm::VertexFreedom;
+
+double tet_rr(const vtm::TetMesh& m, size_t t) {
+  const uint32_t* q = &m.tets[4 * t];
+  return vtm::tet_radius_ratio(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]], &m.points[3 * q[3]]);
+}
+
+double volume(const vtm::TetMesh& m) {
+  double v = 0;
+  for (size_t t = 0; t < m.num_tets(); ++t) {
+    const uint32_t* q = &m.tets[4 * t];
+    v += vtm::tet_volume(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]], &m.points[3 * q[3]]);
+  }
+  return v;
+}
+
+std::pair<double, double> min_mean(const vtm::TetMesh& m) {
+  double lo = 1, sum = 0;
+  for (size_t t = 0; t < m.num_tets(); ++t) {
+    lo = std::min(lo, tet_rr(m, t));
+    sum += tet_rr(m, t);
+  }
+  return {lo, sum / double(m.num_tets())};
+}
+
+// Boundary triangles as a set of sorted vertex triples.
+std::set<std::array<uint32_t, 3>> triangle_set(const std::vector<uint32_t>& tri) {
+  std::set<std::array<uint32_t, 3>> s;
+  for (size_t i = 0; i < tri.size(); i += 3) {
+    std::array<uint32_t, 3> f = {tri[i], tri[i + 1], tri[i + 2]};
+    std::sort(f.begin(), f.end());
+    s.insert(f);
+  }
+  return s;
+}
+
+void check_valid(const vtm::TetMesh& m) {
+  const std::vector<std::string> problems = vtm::check_mesh(m);
+  for (const std::string& p : problems) MESSAGE(p);
+  CHECK(problems.empty());
+}
+
+// Three tets around the edge from a = (0, 0, h) to b = (0, 0, -h), with the
+// ring r0 r1 r2 an equilateral triangle of side 1 in z = 0: for h near the
+// regular height the two tets r0 r1 r2 a and r0 r1 r2 b are much rounder.
+vtm::TetMesh three_around_an_edge(double h) {
+  vtm::TetMesh m;
+  const double r = 1 / std::sqrt(3.0);
+  m.points = {0, 0, h, 0, 0, -h};
+  for (int i = 0; i < 3; ++i) {
+    const double angle = 2 * M_PI * i / 3;
+    m.points.insert(m.points.end(), {r * std::cos(angle), r * std::sin(angle), 0.0});
+  }
+  for (uint32_t i = 0; i < 3; ++i) {
+    uint32_t q[4] = {0, 1, 2 + i, 2 + (i + 1) % 3};
+    if (vtm::tet_volume(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]], &m.points[3 * q[3]]) < 0)
+      std::swap(q[2], q[3]);
+    m.tets.insert(m.tets.end(), q, q + 4);
+  }
+  m.triangles = vtm::boundary_triangles(m);
+  m.tet_refs = {7, 7, 7};
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("edge removal: the 3-2 flip where it raises quality, and only there") {
+  SUBCASE("three thin tets around an interior edge become two round ones") {
+    vtm::TetMesh m = three_around_an_edge(0.8);
+    const auto before = min_mean(m);
+    const double v0 = volume(m);
+    const auto boundary = triangle_set(m.triangles);
+    const std::vector<VertexFreedom> fixed(m.num_vertices(), VertexFreedom::fixed);
+    const vtm::ImproveStats s = vtm::improve_mesh(m, fixed, nullptr);
+    CHECK(s.flips == 1);
+    CHECK(s.moves == 0);
+    REQUIRE(m.num_tets() == 2);
+    check_valid(m);
+    CHECK(std::abs(volume(m) - v0) < 1e-12);
+    CHECK(triangle_set(vtm::boundary_triangles(m)) == boundary);  // the boundary is untouched
+    CHECK(m.tet_refs == std::vector<int>{7, 7});                 // refs follow the tets
+    const auto after = min_mean(m);
+    CHECK(after.first > before.first);
+    CHECK(after.second > before.second);
+    CHECK(s.mean_after == doctest::Approx(after.second));
+  }
+  SUBCASE("a flat bipyramid: two tets would be worse, nothing changes") {
+    // With a, b close to the ring's plane, r0 r1 r2 a is flatter than the
+    // three tets around ab: the flip would lower the worst tet.
+    vtm::TetMesh m = three_around_an_edge(0.05);
+    const vtm::TetMesh before = m;
+    const std::vector<VertexFreedom> fixed(m.num_vertices(), VertexFreedom::fixed);
+    const vtm::ImproveStats s = vtm::improve_mesh(m, fixed, nullptr);
+    CHECK(s.flips == 0);
+    CHECK(m.tets == before.tets);
+  }
+  SUBCASE("an edge on the boundary is never removed") {
+    // Two of the three tets: edge ab now lies on the boundary (open ring).
+    vtm::TetMesh m = three_around_an_edge(0.8);
+    m.tets.resize(8);
+    m.tet_refs.resize(2);
+    m.triangles = vtm::boundary_triangles(m);
+    const vtm::TetMesh before = m;
+    const std::vector<VertexFreedom> fixed(m.num_vertices(), VertexFreedom::fixed);
+    CHECK(vtm::improve_mesh(m, fixed, nullptr).flips == 0);
+    CHECK(m.tets == before.tets);
+  }
+  SUBCASE("tets of different regions are not merged") {
+    vtm::TetMesh m = three_around_an_edge(0.8);
+    m.tet_refs = {1, 1, 2};
+    const std::vector<VertexFreedom> fixed(m.num_vertices(), VertexFreedom::fixed);
+    CHECK(vtm::improve_mesh(m, fixed, nullptr).flips == 0);
+    CHECK(m.num_tets() == 3);
+  }
+}
+
+TEST_CASE("improvement of a torus mesh: higher mean, no lower minimum, same boundary, surface kept") {
+  const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
+  vtm::Options o;
+  o.vertices = 1000;
+  o.gradation = 0;
+  o.improvement = false;
+  const vtm::TetMesh delaunay = vtm::mesh(torus, o);
+  const vtm::AabbTree tree(torus);
+
+  // Interior vertices free, boundary vertices on the surface, every 7th
+  // boundary vertex fixed (as crease and corner vertices are).
+  std::vector<char> on_boundary(delaunay.num_vertices(), 0);
+  for (uint32_t v : delaunay.triangles) on_boundary[v] = 1;
+  std::vector<VertexFreedom> freedom(delaunay.num_vertices());
+  for (size_t v = 0; v < freedom.size(); ++v)
+    freedom[v] = !on_boundary[v] ? VertexFreedom::free
+                 : v % 7 == 0    ? VertexFreedom::fixed
+                                 : VertexFreedom::on_surface;
+
+  vtm::TetMesh m = delaunay;
+  const vtm::ImproveStats s = vtm::improve_mesh(m, freedom, &tree);
+  check_valid(m);
+  const auto before = min_mean(delaunay), after = min_mean(m);
+  MESSAGE("radius ratio min / mean: " << before.first << " / " << before.second << " -> " << after.first
+                                      << " / " << after.second << "; " << s.flips << " flips, " << s.moves
+                                      << " moves");
+  CHECK(s.flips > 0);
+  CHECK(s.moves > 0);
+  CHECK(after.second > before.second + 0.005);
+  CHECK(after.first >= before.first);
+  CHECK(s.mean_before == doctest::Approx(before.second));
+  CHECK(s.mean_after == doctest::Approx(after.second));
+  // Same vertices and boundary; the volume barely changes (surface moves).
+  CHECK(m.num_vertices() == delaunay.num_vertices());
+  CHECK(m.triangles == delaunay.triangles);
+  CHECK(triangle_set(vtm::boundary_triangles(m)) == triangle_set(delaunay.triangles));
+  CHECK(std::abs(volume(m) - volume(delaunay)) < 1e-3 * volume(delaunay));
+  size_t moved_on_surface = 0;
+  for (size_t v = 0; v < freedom.size(); ++v) {
+    const double* p = &m.points[3 * v];
+    const double* q = &delaunay.points[3 * v];
+    const bool moved = p[0] != q[0] || p[1] != q[1] || p[2] != q[2];
+    if (freedom[v] == VertexFreedom::fixed) CHECK_FALSE(moved);
+    if (freedom[v] == VertexFreedom::on_surface && moved) {
+      ++moved_on_surface;
+      CHECK(tree.distance(p) < 1e-12);  // put back on the input surface
+    }
+  }
+  CHECK(moved_on_surface > 0);
+
+  // Deterministic: the same input gives the same output, bit for bit.
+  vtm::TetMesh again = delaunay;
+  vtm::improve_mesh(again, freedom, &tree);
+  CHECK(again.tets == m.tets);
+  CHECK(again.points == m.points);
+
+  // Through vtm::mesh: on by default, reported, and the same as improving
+  // the Delaunay mesh (up to the crease / corner kinds the torus lacks).
+  o.improvement = true;
+  vtm::MeshInfo info;
+  const vtm::TetMesh improved = vtm::mesh(torus, o, &info);
+  check_valid(improved);
+  CHECK(info.improve_flips > 0);
+  CHECK(info.improve_moves > 0);
+  CHECK(min_mean(improved).second > before.second + 0.005);
+  CHECK(min_mean(improved).first >= before.first);
+}
+
+TEST_CASE("improve_mesh: a freedom per vertex is required") {
+  vtm::TetMesh m = three_around_an_edge(0.8);
+  CHECK_THROWS_AS(vtm::improve_mesh(m, {}, nullptr), vtm::Error);
+}
