@@ -153,8 +153,13 @@ struct Options {
   double capture_area = 0.1;
   // After the optimisation, move the vertices of the remaining slivers
   // (inside tets with radius ratio below 0.4) to nearby positions that
-  // improve their worst tet; boundary vertices move in their tangent plane.
-  bool sliver_removal = true;
+  // improve their worst tet, judged by the local Delaunay; boundary vertices
+  // move in their tangent plane. Off by default: the improvement after the
+  // extraction (below) removes the slivers too, and with it this pass no
+  // longer pays (bench models: the same mean, a worst tet as often worse as
+  // better; bunny00 49K: 11% of the time; 10^6 vertices: worst tet 0.36 ->
+  // 0.40 for 13% more time).
+  bool sliver_removal = false;
   // After the extraction, improve the mesh beyond Delaunay: remove interior
   // edges whose tets are better re-triangulated (3-2 and larger flips), and
   // smooth the vertices (interior ones freely, surface ones on the input
@@ -168,7 +173,7 @@ struct Options {
   // Proceed on a self-intersecting input (at the user's own risk).
   bool allow_self_intersections = false;
   // Memory cap of the sizing grid, in nodes (about 20 bytes each while the
-  // fast marching runs). The grid has about 32 nodes per vertex of the
+  // fast marching runs). The grid has about 16 nodes per vertex of the
   // budget (at least 48^3), never more than this.
   size_t max_grid_nodes = size_t(1) << 25;
   // A user sizing function (relative size at a point, > 0) in place of the

@@ -808,7 +808,7 @@ int run_scale(const std::string& dir, double max_n, int repeat) {
 }
 
 // --tricks: each trick of §3.6 (and the threads) switched off, or on when it
-// is off by default (selective optimisation, teleportation), one at a time,
+// is off by default (selective optimisation, teleportation, sliver removal), one at a time,
 // on each model; vtm only.
 int run_tricks(const std::vector<Model>& models, const std::string& only, int repeat) {
   struct Variant {
@@ -820,7 +820,7 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
       {"refinement always", [](vtm::Options& o) { o.refinement = vtm::Options::Refinement::always; }},
       {"refinement never", [](vtm::Options& o) { o.refinement = vtm::Options::Refinement::never; }},
       {"+ selective 0.02", [](vtm::Options& o) { o.selective_move = 0.02; }},
-      {"no sliver removal", [](vtm::Options& o) { o.sliver_removal = false; }},
+      {"+ sliver removal", [](vtm::Options& o) { o.sliver_removal = true; }},
       {"no improvement", [](vtm::Options& o) { o.improvement = false; }},
       {"no capture threshold", [](vtm::Options& o) { o.capture_area = 0; }},
       {"+ teleport every 5", [](vtm::Options& o) { o.teleport_every = 5; }},

@@ -114,9 +114,11 @@ TEST_CASE("vtm mesh: exit codes, and a failed run leaves the old output alone") 
   CHECK(tricks.out.find("selective        from iteration") != std::string::npos);
   CHECK(tricks.out.find("sliver removal") == std::string::npos);
   CHECK(tricks.out.find("improvement      ") != std::string::npos);  // on by default, reported
-  const auto plain = run_vtm("mesh " + torus + " -n 300 -k 0 --no-improvement -o " + dir + "/plain.mesh");
+  const auto plain =
+      run_vtm("mesh " + torus + " -n 300 -k 0 --no-improvement --sliver-removal -o " + dir + "/plain.mesh");
   CHECK(plain.exit_code == 0);
   CHECK(plain.out.find("improvement      ") == std::string::npos);
+  CHECK(plain.out.find("sliver removal   ") != std::string::npos);
 
   // Malformed and invalid surfaces: 65, with the file named.
   vtm_test::write_file(dir + "/bad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 zero\n0 0 1\n3 0 1 2\n");

@@ -226,6 +226,7 @@ TEST_CASE("the tricks of §3.6: each runs, keeps the mesh valid, and does its jo
   };
   vtm::Options o = uniform(1000);
   o.improvement = false;  // judged on the Delaunay mesh: the improvement would mask it
+  o.sliver_removal = true;
   vtm::MeshInfo with_info, without_info;
   const vtm::TetMesh with = vtm::mesh(torus, o, &with_info);
   o.sliver_removal = false;

@@ -55,11 +55,15 @@ class Improver {
     summary(&stats.mean_before, &stats.min_before);
     for (int round = 0; round < options_.rounds; ++round) {
       size_t flips = 0, moves = 0;
+      // Every vertex is a candidate in the first sweep of each kind; later
+      // sweeps look only where the previous one changed something.
+      touched_.assign(nv_, 1);
       for (int pass = 0; pass < options_.flip_passes; ++pass) {
         const size_t f = flip_pass();
         flips += f;
         if (f == 0) break;
       }
+      touched_.assign(nv_, 1);
       for (int pass = 0; pass < options_.smoothing_passes; ++pass) moves += smoothing_pass();
       stats.flips += flips;
       stats.moves += moves;
@@ -138,10 +142,12 @@ class Improver {
 
   // ---- edge removal ------------------------------------------------------
 
-  // One sweep over the interior edges, each lower vertex first. Tets made by
-  // this sweep are not in the incidence lists; an edge with a dead tet in
-  // its list is skipped (every old edge of a new tet had one, and its new
-  // edges are in no list), so each decision sees the mesh as it is.
+  // One sweep over the interior edges between touched vertices, each lower
+  // vertex first. Tets made by this sweep are not in the incidence lists; an
+  // edge with a dead tet in its list is skipped (every old edge of a new tet
+  // had one, and its new edges are in no list), so each decision sees the
+  // mesh as it is. The vertices of the new tets are the next sweep's
+  // touched ones: only their edges can have changed.
   size_t flip_pass() {
     compact();
     build_incidence();
@@ -149,14 +155,16 @@ class Improver {
     summary(&mean, &lo);
     const int max_ring = std::min(options_.max_ring, kRingLimit);
     std::vector<uint32_t> seen(nv_, kNoVertex);
+    std::vector<uint8_t> next(nv_, 0);
     size_t flips = 0;
     uint32_t ring_tets[kRingLimit + 1];
     for (uint32_t a = 0; a < nv_; ++a) {
+      if (!touched_[a]) continue;
       for (uint32_t i = first_[a]; i < first_[a + 1]; ++i) {
         const uint32_t t = incident_[i];
         for (int k = 0; k < 4; ++k) {
           const uint32_t b = tets_[4 * size_t(t) + k];
-          if (b <= a || seen[b] == a) continue;
+          if (b <= a || seen[b] == a || !touched_[b]) continue;
           seen[b] = a;
           int count = 0;
           bool stale = false;
@@ -170,10 +178,14 @@ class Improver {
             ++count;
           }
           if (stale || count < 3 || count > max_ring || worst >= kFlipCandidate) continue;
-          flips += remove_edge(a, b, ring_tets, count, mean);
+          if (!remove_edge(a, b, ring_tets, count, mean)) continue;
+          ++flips;
+          for (int j = 0; j < count; ++j)
+            for (int m = 0; m < 4; ++m) next[tets_[4 * size_t(ring_tets[j]) + m]] = 1;
         }
       }
     }
+    touched_ = std::move(next);
     return flips;
   }
 
@@ -265,12 +277,22 @@ class Improver {
 
   // ---- smoothing ---------------------------------------------------------
 
+  // One sweep over the touched free vertices, in index order. A vertex
+  // that moves touches its tets' vertices for the next sweep: only their
+  // stars have changed.
   size_t smoothing_pass() {
     compact();
     build_incidence();
+    std::vector<uint8_t> next(nv_, 0);
     size_t moves = 0;
-    for (uint32_t v = 0; v < nv_; ++v)
-      if (freedom_[v] != VertexFreedom::fixed && first_[v] < first_[v + 1]) moves += smooth_vertex(v);
+    for (uint32_t v = 0; v < nv_; ++v) {
+      if (!touched_[v] || freedom_[v] == VertexFreedom::fixed || first_[v] == first_[v + 1]) continue;
+      if (!smooth_vertex(v)) continue;
+      ++moves;
+      for (uint32_t i = first_[v]; i < first_[v + 1]; ++i)
+        for (int m = 0; m < 4; ++m) next[tets_[4 * size_t(incident_[i]) + m]] = 1;
+    }
+    touched_ = std::move(next);
     return moves;
   }
 
@@ -374,6 +396,7 @@ class Improver {
   std::vector<int> refs_;
   std::vector<double> quality_;
   std::vector<uint8_t> dead_;
+  std::vector<uint8_t> touched_;              // per vertex: a candidate of the next sweep
   std::vector<uint32_t> first_, incident_;   // vertex -> live tets
   std::vector<uint32_t> tri_first_, tri_of_;  // vertex -> boundary triangles
 };

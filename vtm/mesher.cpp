@@ -24,8 +24,9 @@ namespace {
 
 // Nodes of the sizing grid per requested vertex: enough for the error
 // diffusion to spread points smoothly, with a floor and a memory cap (the
-// fast marching needs about 20 bytes per node).
-constexpr size_t kGridNodesPerVertex = 32;
+// fast marching needs about 20 bytes per node). 32 gave the same mean
+// quality (bunny00, 49K and 100K vertices, K = 1) for twice the sizing time.
+constexpr size_t kGridNodesPerVertex = 16;
 constexpr size_t kGridMinNodes = 48 * 48 * 48;
 
 // Vertex density of a good isotropic tet mesh of edge length L: that of

@@ -42,7 +42,9 @@ const char* kMeshHelp =
     "  --capture-area A       an interior vertex becomes a boundary vertex only if\n"
     "                         its share of the surface is at least A of a typical\n"
     "                         boundary vertex's (default 0.1; 0: the paper's rule)\n"
-    "  --no-sliver-removal    keep the optimisation's last positions\n"
+    "  --sliver-removal       move the vertices of slivers before the extraction\n"
+    "                         (default: off; the improvement removes them)\n"
+    "  --no-sliver-removal    the default\n"
     "  --no-improvement       keep the extracted Delaunay mesh (no flips and\n"
     "                         smoothing after the extraction)\n"
     "  --threads T            threads of the parallel passes (default 0: all\n"
@@ -184,6 +186,8 @@ int run_mesh(Args& args) {
       if (!(run.options.capture_area >= 0)) throw UsageError{a + " must be >= 0"};
     } else if (a == "--teleport-every") {
       run.options.teleport_every = int(args.integer(a, 0, 100000));
+    } else if (a == "--sliver-removal") {
+      run.options.sliver_removal = true;
     } else if (a == "--no-sliver-removal") {
       run.options.sliver_removal = false;
     } else if (a == "--no-improvement") {
