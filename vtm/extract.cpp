@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "inside.h"
+#include "parallel.h"
 #include "quality.h"
 
 namespace vtm {
@@ -253,18 +254,24 @@ int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, c
 }
 
 TetMesh extract_mesh(const Delaunay& dt, const std::vector<double>& points, const AabbTree& tree,
-                     double threshold, ExtractStats* stats_out, std::vector<uint32_t>* source) {
+                     double threshold, ExtractStats* stats_out, std::vector<uint32_t>* source, int threads) {
   ExtractStats stats;
   const uint32_t slots = uint32_t(dt.num_tet_slots());
+  // The keep rule per tet, in parallel (each tet writes its own byte).
+  std::vector<uint8_t> rule(slots, 0);
+  parallel_for(slots, threads > 0 ? unsigned(threads) : engine_threads(), 8192, [&](size_t begin, size_t end) {
+    for (size_t t = begin; t < end; ++t) {
+      if (!dt.is_finite(uint32_t(t))) continue;
+      const auto v = dt.tet_vertices(uint32_t(t));
+      rule[t] = uint8_t(kept_by_extraction(tree, &points[3 * size_t(v[0])], &points[3 * size_t(v[1])],
+                                           &points[3 * size_t(v[2])], &points[3 * size_t(v[3])], threshold));
+    }
+  });
   std::vector<uint8_t> keep(slots, 0);
   for (uint32_t t = 0; t < slots; ++t) {
-    if (!dt.is_finite(t)) continue;
-    const auto v = dt.tet_vertices(t);
-    const int rule = kept_by_extraction(tree, &points[3 * size_t(v[0])], &points[3 * size_t(v[1])],
-                                        &points[3 * size_t(v[2])], &points[3 * size_t(v[3])], threshold);
-    keep[t] = rule != 0;
-    stats.kept_inside += rule == 1;
-    stats.kept_near += rule == 2;
+    keep[t] = rule[t] != 0;
+    stats.kept_inside += rule[t] == 1;
+    stats.kept_near += rule[t] == 2;
   }
   ManifoldRepair(dt, keep, stats).run();
   stats.peeled = peel_boundary_slivers(dt, points, keep, kPeelRadiusRatio);

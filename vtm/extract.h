@@ -44,9 +44,10 @@ int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, c
 //          edge or at a vertex only, the smallest offending group of tets
 //          around it (kept or not) is flipped, until none is left.
 //          If source is given, it receives per output vertex its index in
-//          points.
+//          points. The keep rule runs on up to `threads` threads (0: the
+//          hardware's); the result does not depend on it.
 TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
                      const AabbTree& tree, double threshold = kKeepDistance, ExtractStats* stats = nullptr,
-                     std::vector<uint32_t>* source = nullptr);
+                     std::vector<uint32_t>* source = nullptr, int threads = 1);
 
 }  // namespace vtm

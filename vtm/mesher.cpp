@@ -352,7 +352,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   report(options, "extract");
   ExtractStats extract;
   std::vector<uint32_t> source;
-  TetMesh result = extract_mesh(dt, points, tree, kKeepDistance, &extract, &source);
+  TetMesh result = extract_mesh(dt, points, tree, kKeepDistance, &extract, &source, options.threads);
   info.dropped_vertices = extract.unused_vertices;
   clock.lap("extract");
 
