@@ -9,6 +9,7 @@
 #include <string>
 
 #include "features.h"
+#include "parallel.h"
 
 namespace vtm {
 
@@ -233,8 +234,11 @@ double LocalFeatureSize::operator()(const double p[3]) const {
   return std::sqrt(d2);
 }
 
-void LocalFeatureSize::evaluate(const double* xyz, size_t n, double* out) const {
-  for (size_t i = 0; i < n; ++i) out[i] = (*this)(xyz + 3 * i);
+void LocalFeatureSize::evaluate(const double* xyz, size_t n, double* out, int threads) const {
+  // Independent queries, each writing its own output.
+  parallel_for(n, threads > 0 ? unsigned(threads) : engine_threads(), 4096, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) out[i] = (*this)(xyz + 3 * i);
+  });
 }
 
 namespace {
@@ -393,7 +397,7 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
     poles_ = compute_poles(control_, cs.xyz.data());
     tree_.reset(new Tree(poles_.data(), poles_.size() / 3));
     sample_lfs_.resize(n);
-    evaluate(cs.xyz.data(), n, sample_lfs_.data());
+    evaluate(cs.xyz.data(), n, sample_lfs_.data(), options.threads);
     rounds_ = round + 1;
     if (round >= options.max_rounds) break;
 

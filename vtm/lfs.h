@@ -32,6 +32,9 @@ struct LfsOptions {
   // control mesh near sharp creases, where lfs tends to zero and no finite
   // sampling converges. About max_samples samples at most, plus the vertices.
   size_t max_samples = 500000;
+  // Threads for the lfs queries of the control samples (0: the hardware's);
+  // the result does not depend on it.
+  int threads = 0;
 };
 
 // The local feature size of a surface. Built once, then queried (const,
@@ -80,8 +83,9 @@ class LocalFeatureSize {
   // lfs at a point: the distance to the nearest pole. Meant for points on the
   // surface, defined everywhere.
   double operator()(const double p[3]) const;
-  // lfs at n points xyz[3i..3i+2], written to out[i].
-  void evaluate(const double* xyz, size_t n, double* out) const;
+  // lfs at n points xyz[3i..3i+2], written to out[i], on up to `threads`
+  // threads (0: the hardware's).
+  void evaluate(const double* xyz, size_t n, double* out, int threads = 1) const;
 
   // The poles, 3 doubles each (finite ones only).
   const std::vector<double>& poles() const { return poles_; }

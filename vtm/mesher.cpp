@@ -126,6 +126,7 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   if (!with_lfs) return d;
   LfsOptions lfs_options;
   lfs_options.feature_angle_degrees = options.feature_angle;  // creases as the mesher sees them
+  lfs_options.threads = options.threads;
   d.lfs.build(d.surface, lfs_options);
   const std::vector<double>& l = d.lfs.sample_lfs();
   info.lfs_min = *std::min_element(l.begin(), l.end());
