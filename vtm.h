@@ -147,8 +147,8 @@ struct Options {
   // vertex to at least capture_area of a typical boundary vertex's share
   // of the surface. Most vertices that take less are interior vertices of
   // the first layer touching a gap; jumping onto the surface they leave
-  // slivers behind (bunny00 49K, K = 1: mean radius ratio 0.873 -> 0.876,
-  // minimum 0.33 -> 0.40). 0 gives the paper's rule: any quadrature sample
+  // slivers behind (bunny00 49K, K = 1: mean radius ratio 0.885 -> 0.888,
+  // minimum 0.38 -> 0.43). 0 gives the paper's rule: any quadrature sample
   // makes its nearest vertex a boundary vertex.
   double capture_area = 0.1;
   // After the optimisation, move the vertices of the remaining slivers
@@ -157,7 +157,7 @@ struct Options {
   // move in their tangent plane. Off by default: the improvement after the
   // extraction (below) removes the slivers too, and with it this pass no
   // longer pays (bench models: the same mean, a worst tet as often worse as
-  // better; bunny00 49K: 11% of the time; 10^6 vertices: worst tet 0.36 ->
+  // better; bunny00 49K: 6% more time; 10^6 vertices: worst tet 0.36 ->
   // 0.40 for 13% more time).
   bool sliver_removal = false;
   // After the extraction, improve the mesh beyond Delaunay: remove interior
@@ -165,7 +165,8 @@ struct Options {
   // smooth the vertices (interior ones freely, surface ones on the input
   // surface; crease and corner vertices stay). Each change raises the mean
   // radius ratio and lowers no local minimum (bunny00 49K, K = 1: mean
-  // radius ratio 0.876 -> 0.887). false keeps the Delaunay mesh.
+  // radius ratio 0.876 -> 0.888, worst tet 0.007 -> 0.43). false keeps the
+  // Delaunay mesh.
   bool improvement = true;
   // Threads for the parallel passes: 0 = the hardware's (at most 8). The
   // mesh does not depend on it, bit for bit.
