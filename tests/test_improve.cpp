@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <set>
+#include <tuple>
 #include <vector>
 
 #include "vtm.h"
@@ -57,33 +58,37 @@ void check_valid(const vtm::TetMesh& m) {
   CHECK(problems.empty());
 }
 
-// Three tets around the edge from a = (0, 0, h) to b = (0, 0, -h), with the
-// ring r0 r1 r2 an equilateral triangle of side 1 in z = 0: for h near the
-// regular height the two tets r0 r1 r2 a and r0 r1 r2 b are much rounder.
-vtm::TetMesh three_around_an_edge(double h) {
+// k tets around the edge from a = (0, 0, h) to b = (0, 0, -h), the ring
+// around it a regular k-gon of side 1 in z = 0: for h near the regular
+// height the tets that cone a and b over the ring's triangles are much
+// rounder than the k long ones around ab.
+vtm::TetMesh tets_around_an_edge(int k, double h) {
   vtm::TetMesh m;
-  const double r = 1 / std::sqrt(3.0);
+  const double r = 0.5 / std::sin(M_PI / k);
   m.points = {0, 0, h, 0, 0, -h};
-  for (int i = 0; i < 3; ++i) {
-    const double angle = 2 * M_PI * i / 3;
+  for (int i = 0; i < k; ++i) {
+    const double angle = 2 * M_PI * i / k;
     m.points.insert(m.points.end(), {r * std::cos(angle), r * std::sin(angle), 0.0});
   }
-  for (uint32_t i = 0; i < 3; ++i) {
-    uint32_t q[4] = {0, 1, 2 + i, 2 + (i + 1) % 3};
+  for (uint32_t i = 0; i < uint32_t(k); ++i) {
+    uint32_t q[4] = {0, 1, 2 + i, 2 + (i + 1) % uint32_t(k)};
     if (vtm::tet_volume(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]], &m.points[3 * q[3]]) < 0)
       std::swap(q[2], q[3]);
     m.tets.insert(m.tets.end(), q, q + 4);
   }
   m.triangles = vtm::boundary_triangles(m);
-  m.tet_refs = {7, 7, 7};
+  m.tet_refs.assign(size_t(k), 7);
   return m;
 }
 
 }  // namespace
 
-TEST_CASE("edge removal: the 3-2 flip where it raises quality, and only there") {
-  SUBCASE("three thin tets around an interior edge become two round ones") {
-    vtm::TetMesh m = three_around_an_edge(0.8);
+TEST_CASE("edge removal: the 3-2 flip and larger rings where they raise quality, and only there") {
+  // The 3-2 flip (three thin tets become two round ones), and a ring of
+  // four: the square's two triangles coned to a and b (a 4-4 flip).
+  for (const auto& [k, h, tets_after] : {std::tuple<int, double, size_t>{3, 0.8, 2}, {4, 1.0, 4}}) {
+    CAPTURE(k);
+    vtm::TetMesh m = tets_around_an_edge(k, h);
     const auto before = min_mean(m);
     const double v0 = volume(m);
     const auto boundary = triangle_set(m.triangles);
@@ -91,11 +96,15 @@ TEST_CASE("edge removal: the 3-2 flip where it raises quality, and only there") 
     const vtm::ImproveStats s = vtm::improve_mesh(m, fixed, nullptr);
     CHECK(s.flips == 1);
     CHECK(s.moves == 0);
-    REQUIRE(m.num_tets() == 2);
+    REQUIRE(m.num_tets() == tets_after);
     check_valid(m);
     CHECK(std::abs(volume(m) - v0) < 1e-12);
-    CHECK(triangle_set(vtm::boundary_triangles(m)) == boundary);  // the boundary is untouched
-    CHECK(m.tet_refs == std::vector<int>{7, 7});                 // refs follow the tets
+    CHECK(triangle_set(vtm::boundary_triangles(m)) == boundary);   // the boundary is untouched
+    CHECK(m.tet_refs == std::vector<int>(tets_after, 7));           // refs follow the tets
+    for (size_t t = 0; t < m.num_tets(); ++t) {  // ab is gone: no tet has both a (0) and b (1)
+      const uint32_t* q = &m.tets[4 * t];
+      CHECK_FALSE((std::count(q, q + 4, 0u) == 1 && std::count(q, q + 4, 1u) == 1));
+    }
     const auto after = min_mean(m);
     CHECK(after.first > before.first);
     CHECK(after.second > before.second);
@@ -104,7 +113,7 @@ TEST_CASE("edge removal: the 3-2 flip where it raises quality, and only there") 
   SUBCASE("a flat bipyramid: two tets would be worse, nothing changes") {
     // With a, b close to the ring's plane, r0 r1 r2 a is flatter than the
     // three tets around ab: the flip would lower the worst tet.
-    vtm::TetMesh m = three_around_an_edge(0.05);
+    vtm::TetMesh m = tets_around_an_edge(3, 0.05);
     const vtm::TetMesh before = m;
     const std::vector<VertexFreedom> fixed(m.num_vertices(), VertexFreedom::fixed);
     const vtm::ImproveStats s = vtm::improve_mesh(m, fixed, nullptr);
@@ -112,10 +121,11 @@ TEST_CASE("edge removal: the 3-2 flip where it raises quality, and only there") 
     CHECK(m.tets == before.tets);
   }
   SUBCASE("an edge on the boundary is never removed") {
-    // Two of the three tets: edge ab now lies on the boundary (open ring).
-    vtm::TetMesh m = three_around_an_edge(0.8);
-    m.tets.resize(8);
-    m.tet_refs.resize(2);
+    // Three of the four tets: edge ab, with three tets as a flip needs, now
+    // lies on the boundary (its ring is open).
+    vtm::TetMesh m = tets_around_an_edge(4, 1.0);
+    m.tets.resize(12);
+    m.tet_refs.resize(3);
     m.triangles = vtm::boundary_triangles(m);
     const vtm::TetMesh before = m;
     const std::vector<VertexFreedom> fixed(m.num_vertices(), VertexFreedom::fixed);
@@ -123,7 +133,7 @@ TEST_CASE("edge removal: the 3-2 flip where it raises quality, and only there") 
     CHECK(m.tets == before.tets);
   }
   SUBCASE("tets of different regions are not merged") {
-    vtm::TetMesh m = three_around_an_edge(0.8);
+    vtm::TetMesh m = tets_around_an_edge(3, 0.8);
     m.tet_refs = {1, 1, 2};
     const std::vector<VertexFreedom> fixed(m.num_vertices(), VertexFreedom::fixed);
     CHECK(vtm::improve_mesh(m, fixed, nullptr).flips == 0);
@@ -200,6 +210,6 @@ TEST_CASE("improvement of a torus mesh: higher mean, no lower minimum, same boun
 }
 
 TEST_CASE("improve_mesh: a freedom per vertex is required") {
-  vtm::TetMesh m = three_around_an_edge(0.8);
+  vtm::TetMesh m = tets_around_an_edge(3, 0.8);
   CHECK_THROWS_AS(vtm::improve_mesh(m, {}, nullptr), vtm::Error);
 }

@@ -29,6 +29,18 @@ constexpr double kFirstStep = 0.2;
 constexpr double kFirstSurfaceStep = 0.1;
 constexpr double kLastStep = 1e-3;
 
+// The elements (`per` vertex indices each) around every vertex, as
+// compressed rows: element indices of vertex v are of[first[v] .. first[v+1]).
+void vertex_rows(const std::vector<uint32_t>& elements, size_t per, size_t num_vertices,
+                 std::vector<uint32_t>& first, std::vector<uint32_t>& of) {
+  first.assign(num_vertices + 1, 0);
+  for (uint32_t v : elements) ++first[v + 1];
+  for (size_t v = 0; v < num_vertices; ++v) first[v + 1] += first[v];
+  of.resize(elements.size());
+  std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+  for (size_t i = 0; i < elements.size(); ++i) of[fill[elements[i]]++] = uint32_t(i / per);
+}
+
 class Improver {
  public:
   Improver(TetMesh& mesh, const std::vector<VertexFreedom>& freedom, const AabbTree* tree,
@@ -42,12 +54,7 @@ class Improver {
     for (size_t t = 0; t < nt; ++t) quality_[t] = tet_quality(&tets_[4 * t]);
     dead_.assign(nt, 0);
     // Boundary triangles around each vertex, for the surface normals.
-    tri_first_.assign(nv_ + 1, 0);
-    for (uint32_t v : mesh.triangles) ++tri_first_[v + 1];
-    for (size_t v = 0; v < nv_; ++v) tri_first_[v + 1] += tri_first_[v];
-    tri_of_.resize(mesh.triangles.size());
-    std::vector<uint32_t> fill(tri_first_.begin(), tri_first_.end() - 1);
-    for (size_t i = 0; i < mesh.triangles.size(); ++i) tri_of_[fill[mesh.triangles[i]]++] = uint32_t(i / 3);
+    vertex_rows(mesh.triangles, 3, nv_, tri_first_, tri_of_);
   }
 
   ImproveStats run() {
@@ -116,16 +123,13 @@ class Improver {
     dead_.assign(out, 0);
   }
 
-  // The tets of every vertex (compressed rows), for the live tets.
-  void build_incidence() {
-    const size_t nt = tets_.size() / 4;
-    first_.assign(nv_ + 1, 0);
-    for (uint32_t v : tets_) ++first_[v + 1];
-    for (size_t v = 0; v < nv_; ++v) first_[v + 1] += first_[v];
-    incident_.resize(tets_.size());
-    std::vector<uint32_t> fill(first_.begin(), first_.end() - 1);
-    for (size_t t = 0; t < nt; ++t)
-      for (int k = 0; k < 4; ++k) incident_[fill[tets_[4 * t + k]]++] = uint32_t(t);
+  // The tets of every vertex, after dropping the dead ones; only when
+  // edge removals have changed the tets since the last time.
+  void update_incidence() {
+    if (!tets_changed_) return;
+    compact();
+    vertex_rows(tets_, 4, nv_, first_, incident_);
+    tets_changed_ = false;
   }
 
   bool contains(uint32_t t, uint32_t v) const {
@@ -138,6 +142,7 @@ class Improver {
     refs_.push_back(ref);
     quality_.push_back(q);
     dead_.push_back(0);
+    tets_changed_ = true;
   }
 
   // ---- edge removal ------------------------------------------------------
@@ -149,8 +154,7 @@ class Improver {
   // mesh as it is. The vertices of the new tets are the next sweep's
   // touched ones: only their edges can have changed.
   size_t flip_pass() {
-    compact();
-    build_incidence();
+    update_incidence();
     double mean, lo;
     summary(&mean, &lo);
     const int max_ring = std::min(options_.max_ring, kRingLimit);
@@ -281,8 +285,7 @@ class Improver {
   // that moves touches its tets' vertices for the next sweep: only their
   // stars have changed.
   size_t smoothing_pass() {
-    compact();
-    build_incidence();
+    update_incidence();
     std::vector<uint8_t> next(nv_, 0);
     size_t moves = 0;
     for (uint32_t v = 0; v < nv_; ++v) {
@@ -398,6 +401,7 @@ class Improver {
   std::vector<uint8_t> dead_;
   std::vector<uint8_t> touched_;              // per vertex: a candidate of the next sweep
   std::vector<uint32_t> first_, incident_;   // vertex -> live tets
+  bool tets_changed_ = true;                  // first_ / incident_ out of date
   std::vector<uint32_t> tri_first_, tri_of_;  // vertex -> boundary triangles
 };
 

@@ -7,8 +7,8 @@
 #include "../vtm.h"
 #include "aabb_tree.h"
 #include "extract.h"
-#include "improve.h"
 #include "features.h"
+#include "improve.h"
 #include "initial_sampling.h"
 #include "inside.h"
 #include "lfs.h"
@@ -76,7 +76,8 @@ void check_options(const Options& o) {
 
 // What each output vertex may do in the improvement: off the boundary it
 // moves freely (unless the optimiser made it a crease or corner vertex);
-// on it, a surface vertex slides on the surface and any other stays.
+// on it, a surface vertex slides on the surface and any other stays. With
+// no kinds (no iteration ran) every boundary vertex stays.
 std::vector<VertexFreedom> improvement_freedom(const TetMesh& mesh, const std::vector<uint32_t>& source,
                                                const std::vector<uint8_t>& kinds) {
   std::vector<uint8_t> on_boundary(mesh.num_vertices(), 0);
