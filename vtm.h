@@ -108,7 +108,7 @@ struct Options {
   // Optimisation: at most this many Delaunay / relocation iterations; stop
   // earlier when no vertex moves more than tolerance times the local target
   // edge length.
-  int iterations = 50;
+  int iterations = 40;
   double tolerance = 1e-3;
   // Delaunay refinement (paper §3.6): start the optimisation with a
   // fraction of the budget and add refinement_growth (50%) more vertices at
@@ -151,6 +151,13 @@ struct Options {
   // minimum 0.38 -> 0.43). 0 gives the paper's rule: any quadrature sample
   // makes its nearest vertex a boundary vertex.
   double capture_area = 0.1;
+  // Over-relaxation (beyond the paper): in the first 75% of the iterations
+  // of each stage, an interior vertex moves over_relaxation times its Eq. 8
+  // step. It converges in fewer iterations: 40 iterations at 1.2 give a
+  // better mesh than 50 at 1 (mean radius ratio over 3 seeds: bunny00 49K,
+  // K = 1, 0.888 -> 0.894; torus 0.898 -> 0.905; fandisk 0.892 -> 0.896;
+  // joint 0.883 either way). In (0, 2); 1 gives the paper's update.
+  double over_relaxation = 1.2;
   // After the optimisation, move the vertices of the remaining slivers
   // (inside tets with radius ratio below 0.4) to nearby positions that
   // improve their worst tet, judged by the local Delaunay; boundary vertices

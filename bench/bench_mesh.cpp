@@ -26,7 +26,8 @@
 //   --tricks       vtm alone on each model (or --only's), once with the
 //                  defaults, then with one trick of §3.6 changed at a time:
 //                  refinement always and never, selective optimisation on, sliver removal
-//                  off, capture threshold off, teleportation on, one thread;
+//                  on, improvement off, over-relaxation off (at 40 and at 50 iterations),
+//                  capture threshold off, teleportation on, one thread;
 //                  quality and time side by side
 //   --cgal-edge E, --cgal-distance D, --cgal-manifold
 //                  CGAL's criteria: edge_size = E s (default 1), facet_distance
@@ -822,6 +823,11 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
       {"+ selective 0.02", [](vtm::Options& o) { o.selective_move = 0.02; }},
       {"+ sliver removal", [](vtm::Options& o) { o.sliver_removal = true; }},
       {"no improvement", [](vtm::Options& o) { o.improvement = false; }},
+      {"no over-relaxation", [](vtm::Options& o) { o.over_relaxation = 1; }},
+      {"paper update, 50 it", [](vtm::Options& o) {
+         o.over_relaxation = 1;
+         o.iterations = 50;
+       }},
       {"no capture threshold", [](vtm::Options& o) { o.capture_area = 0; }},
       {"+ teleport every 5", [](vtm::Options& o) { o.teleport_every = 5; }},
       {"1 thread", [](vtm::Options& o) { o.threads = 1; }},

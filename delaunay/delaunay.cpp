@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
+#include <functional>
+#include <thread>
 #include <utility>
 
 #include "predicates.h"
@@ -27,6 +30,27 @@ namespace {
 // putting a point p in place of vertex f then gives orient3d < 0 exactly when
 // p is strictly beyond facet f.
 constexpr int kOtherSlots[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+
+// Calls f(k) for k = 0 .. threads-1, each on its own thread (k = 0 on the
+// calling one). For passes whose parts write disjoint data. An exception
+// (bad_alloc) of any part is rethrown once all have ended.
+template <class F>
+void run_split(unsigned threads, F&& f) {
+  std::vector<std::exception_ptr> errors(threads);
+  auto part = [&](unsigned k) {
+    try {
+      f(k);
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned k = 1; k < threads; ++k) pool.emplace_back(part, k);
+  part(0u);
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
 
 bool same_point(const double* a, const double* b) {
   return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
@@ -100,29 +124,42 @@ void Delaunay::build(const double* xyz, size_t n, const Options& options) {
   check_finite(xyz, 0, n);
   options_ = options;
   verts_.resize(n);
-  triangulate(xyz, true);
+  triangulate(xyz, true, nullptr);
+}
+
+bool Delaunay::rebuild_keeps_order() const {
+  // The previous insertion order is kept when it is still a spatial sort of
+  // the points: no insert() since it was computed, and point location still
+  // as short as right after the sort (points that moved a lot make the walks
+  // longer; then the order is recomputed). Either way the set of tets is the
+  // same; only their numbering and the speed depend on the order.
+  return sorted_n_ == num_vertices() && sorted_n_ > 0 &&
+         double(walk_steps_) <= 1.25 * sorted_walk_steps_ + double(sorted_n_);
 }
 
 void Delaunay::rebuild(const double* xyz) {
   check_finite(xyz, 0, num_vertices());
-  // The previous insertion order is kept when it is still a spatial sort of
-  // these points: no insert() since it was computed, and point location
-  // still as short as right after the sort (points that moved a lot make the
-  // walks longer; then the order is recomputed). Either way the set of tets
-  // is the same; only their numbering and the speed depend on the order.
-  const bool reuse = sorted_n_ == num_vertices() && sorted_n_ > 0 &&
-                     double(walk_steps_) <= 1.25 * sorted_walk_steps_ + double(sorted_n_);
-  triangulate(xyz, !reuse);
+  triangulate(xyz, !rebuild_keeps_order(), nullptr);
+}
+
+void Delaunay::rebuild(const double* xyz, const std::function<void(size_t)>& wait_for) {
+  triangulate(xyz, !rebuild_keeps_order(), &wait_for);
 }
 
 // Sorts the input points into insertion order (the internal numbering),
 // unless resort is false (then ids_ already holds an order), then inserts
-// them one by one.
-void Delaunay::triangulate(const double* input_xyz, bool resort) {
+// them one by one. With wait_for, the points are read in insertion order as
+// they are needed, after wait_for(k) has said the first k are final.
+void Delaunay::triangulate(const double* input_xyz, bool resort, const std::function<void(size_t)>* wait_for) {
   const size_t n = num_vertices();
   clear_tets();
   if (resort) {
     sorted_n_ = 0;
+    if (wait_for) {  // the sort needs every point
+      (*wait_for)(n);
+      check_finite(input_xyz, 0, n);
+      wait_for = nullptr;
+    }
     brio_hilbert_order(input_xyz, n, options_.seed, order_);
     ids_.assign(order_.begin(), order_.end());
   }
@@ -131,10 +168,13 @@ void Delaunay::triangulate(const double* input_xyz, bool resort) {
   for (size_t u = 0; u < n; ++u) {
     slot_[ids_[u]] = uint32_t(u);
     Vertex& vx = verts_[u];
-    std::copy(input_xyz + 3 * size_t(ids_[u]), input_xyz + 3 * size_t(ids_[u]) + 3, vx.p);
     vx.tet = kNone;
     vx.local_id = kNone;
   }
+  source_ = input_xyz;
+  wait_for_ = wait_for;
+  fetched_ = 0;
+  if (!wait_for) fetch(n);
   dup_.resize(n);
   for (size_t i = 0; i < n; ++i) dup_[i] = uint32_t(i);
   rng_ = options_.seed * 0x9E3779B97F4A7C15ull + 0x2545F4914F6CDD1Dull;
@@ -146,6 +186,7 @@ void Delaunay::triangulate(const double* input_xyz, bool resort) {
   mark_.reserve(expect);
 
   for (size_t u = start(); u < n; ++u) {
+    fetch(u + 1);
     insert_vertex(uint32_t(u));
     if (options_.check_each_insertion) {
       std::string problem = check(true);
@@ -166,6 +207,22 @@ void Delaunay::triangulate(const double* input_xyz, bool resort) {
     sorted_n_ = n;
     sorted_walk_steps_ = double(walk_steps_);
   }
+  source_ = nullptr;
+  wait_for_ = nullptr;
+}
+
+void Delaunay::fetch(size_t end) {
+  if (end <= fetched_) return;
+  // In batches: one wait per 1024 points keeps the waiting cheap.
+  end = std::min(num_vertices(), std::max(end, fetched_ + 1024));
+  if (wait_for_) (*wait_for_)(end);
+  for (size_t u = fetched_; u < end; ++u) {
+    const double* p = source_ + 3 * size_t(ids_[u]);
+    if (wait_for_ && !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])))
+      throw Error("point " + std::to_string(ids_[u]) + " has a non-finite coordinate");
+    std::copy(p, p + 3, verts_[u].p);
+  }
+  fetched_ = end;
 }
 
 // Finds four affinely independent points, early in the insertion order,
@@ -176,14 +233,16 @@ size_t Delaunay::start() {
   if (n == 0) throw Error("fewer than 4 distinct points (0 given)");
   const size_t none = n;
   size_t ib = none, ic = none, id = none;
+  fetch(1);
   const double* a = at(0);
   for (size_t i = 1; i < n && ib == none; ++i)
-    if (!same_point(a, at(uint32_t(i)))) ib = i;
+    if (fetch(i + 1), !same_point(a, at(uint32_t(i)))) ib = i;
   for (size_t i = ib + 1; ib != none && i < n && ic == none; ++i)
-    if (!collinear(a, at(uint32_t(ib)), at(uint32_t(i)))) ic = i;
+    if (fetch(i + 1), !collinear(a, at(uint32_t(ib)), at(uint32_t(i)))) ic = i;
   for (size_t i = ic + 1; ic != none && i < n && id == none; ++i)
-    if (orient3d(a, at(uint32_t(ib)), at(uint32_t(ic)), at(uint32_t(i))) != 0) id = i;
+    if (fetch(i + 1), orient3d(a, at(uint32_t(ib)), at(uint32_t(ic)), at(uint32_t(i))) != 0) id = i;
   if (id == none) {
+    fetch(n);
     static_assert(sizeof(Vertex) == 4 * sizeof(double), "vertex records are 4 doubles");
     size_t distinct = count_distinct(verts_[0].p, n, 4);
     if (distinct < 4)
@@ -709,51 +768,74 @@ void Delaunay::circumcenter(uint32_t t, double out[3]) const {
   vtm_delaunay::circumcenter(at(tv[0]), at(tv[1]), at(tv[2]), at(tv[3]), out);
 }
 
-void Delaunay::vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj) const {
+void Delaunay::vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj, unsigned threads) const {
   // Built first in the internal (insertion, spatially sorted) numbering:
   // the tets of nearby slots have vertices close in memory, so the 12
   // entries each tet scatters stay in cache. Then renumbered row by row.
+  // In parallel, each thread owns a contiguous range of rows and scans all
+  // tets for the entries of its rows: a row lists its entries in tet order
+  // whatever the thread count, so the graph is the same on any count.
   const size_t n = num_vertices();
   const uint32_t slots = uint32_t(num_tet_slots());
+  threads = std::max(1u, std::min(threads, 8u));
+  if (n < 4096) threads = 1;
+  auto rows_of = [&](unsigned k) { return std::make_pair(n * k / threads, n * (k + 1) / threads); };
   std::vector<uint32_t> row(n + 1, 0);
-  for (uint32_t t = 0; t < slots; ++t)
-    if (is_finite(t))
-      for (int k = 0; k < 4; ++k) row[tets_[8 * size_t(t) + k] + 1] += 3;
+  run_split(threads, [&](unsigned k) {
+    const auto [lo, hi] = rows_of(k);
+    for (uint32_t t = 0; t < slots; ++t) {
+      if (!is_finite(t)) continue;
+      const uint32_t* v = &tets_[8 * size_t(t)];
+      for (int i = 0; i < 4; ++i)
+        if (v[i] >= lo && v[i] < hi) row[v[i] + 1] += 3;
+    }
+  });
   for (size_t u = 0; u < n; ++u) row[u + 1] += row[u];
   std::vector<uint32_t> near(row[n]);
-  std::vector<uint32_t> fill(row.begin(), row.end() - 1);
-  for (uint32_t t = 0; t < slots; ++t) {
-    if (!is_finite(t)) continue;
-    const uint32_t* v = &tets_[8 * size_t(t)];
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j)
-        if (i != j) near[fill[v[i]]++] = v[j];
-  }
-  // Each edge was listed once per tet around it (some 5 times): keep the
-  // first copy (a stamp per neighbour), compacting in place.
-  std::vector<uint32_t> stamp(n, kNone);
-  size_t out = 0;
-  for (size_t u = 0; u < n; ++u) {
-    const size_t b = row[u], e = row[u + 1];
-    row[u] = uint32_t(out);
-    for (size_t i = b; i < e; ++i) {
-      const uint32_t w = near[i];
-      if (stamp[w] == uint32_t(u)) continue;
-      stamp[w] = uint32_t(u);
-      near[out++] = w;
+  std::vector<uint32_t> count(n);
+  run_split(threads, [&](unsigned k) {
+    const auto [lo, hi] = rows_of(k);
+    std::vector<uint32_t> fill(row.begin() + ptrdiff_t(lo), row.begin() + ptrdiff_t(hi));
+    for (uint32_t t = 0; t < slots; ++t) {
+      if (!is_finite(t)) continue;
+      const uint32_t* v = &tets_[8 * size_t(t)];
+      for (int i = 0; i < 4; ++i) {
+        if (v[i] < lo || v[i] >= hi) continue;
+        uint32_t& f = fill[v[i] - lo];
+        for (int j = 0; j < 4; ++j)
+          if (i != j) near[f++] = v[j];
+      }
     }
-  }
-  row[n] = uint32_t(out);
+    // Each edge was listed once per tet around it (some 5 times): keep the
+    // first copy (a stamp per neighbour), compacting each row in place.
+    std::vector<uint32_t> stamp(n, kNone);
+    for (size_t u = lo; u < hi; ++u) {
+      uint32_t* r = near.data() + row[u];
+      const uint32_t len = row[u + 1] - row[u];
+      uint32_t out = 0;
+      for (uint32_t i = 0; i < len; ++i) {
+        const uint32_t w = r[i];
+        if (stamp[w] == uint32_t(u)) continue;
+        stamp[w] = uint32_t(u);
+        r[out++] = w;
+      }
+      count[u] = out;
+    }
+  });
   // Input numbering: rows in input order, each sorted.
   start.assign(n + 1, 0);
-  for (size_t u = 0; u < n; ++u) start[size_t(ids_[u]) + 1] = row[u + 1] - row[u];
+  for (size_t u = 0; u < n; ++u) start[size_t(ids_[u]) + 1] = count[u];
   for (size_t v = 0; v < n; ++v) start[v + 1] += start[v];
   adj.resize(start[n]);
-  for (size_t u = 0; u < n; ++u) {
-    uint32_t* dst = adj.data() + start[ids_[u]];
-    for (size_t i = row[u]; i < row[u + 1]; ++i) *dst++ = ids_[near[i]];
-    std::sort(adj.data() + start[ids_[u]], dst);
-  }
+  run_split(threads, [&](unsigned k) {
+    const auto [lo, hi] = rows_of(k);
+    for (size_t u = lo; u < hi; ++u) {
+      uint32_t* dst = adj.data() + start[ids_[u]];
+      const uint32_t* r = near.data() + row[u];
+      for (uint32_t i = 0; i < count[u]; ++i) dst[i] = ids_[r[i]];
+      std::sort(dst, dst + count[u]);
+    }
+  });
 }
 
 std::string Delaunay::check(bool delaunay) const {

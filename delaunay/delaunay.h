@@ -37,6 +37,7 @@
 #include <cstddef>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -95,6 +96,17 @@ class Delaunay {
   // insertion order, which saves the spatial sort. Same errors as build();
   // the set of tets does not depend on the order, only their numbering.
   void rebuild(const double* xyz);
+  // The same, overlapped with whatever computes the points: they are read in
+  // the order insertion_order() gives, and before reading the first k of
+  // them the kernel calls wait_for(k), which must return once those k points
+  // are final (in batches; k = n at once when the order is recomputed, see
+  // rebuild_keeps_order). Same result as rebuild(xyz); a non-finite point
+  // throws when it is read, leaving the triangulation to be built again.
+  void rebuild(const double* xyz, const std::function<void(size_t)>& wait_for);
+  // Whether the next rebuild() keeps the current insertion order, and that
+  // order: input indices, the order in which rebuild() reads the points.
+  bool rebuild_keeps_order() const;
+  const std::vector<uint32_t>& insertion_order() const { return ids_; }
 
   // Inserts one more point and returns its vertex index (= the previous
   // vertex count). A duplicate of an existing vertex is kept as an unused
@@ -146,7 +158,9 @@ class Delaunay {
 
   // The vertex graph (the Delaunay edges) in compressed rows: vertex v's
   // neighbours, sorted, are adj[start[v] .. start[v + 1]). Input indices.
-  void vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj) const;
+  // threads: how many threads build it (at most 8; small graphs use one);
+  // the graph is the same on any count.
+  void vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj, unsigned threads = 1) const;
 
   // Checks every invariant (adjacency symmetry, orientation with exact
   // predicates, vertex-tet links, and, if delaunay is true, the local
@@ -163,7 +177,10 @@ class Delaunay {
   const double* at(uint32_t u) const { return verts_[u].p; }
   uint32_t& local_id(uint32_t u) { return u == kInfinite ? infinite_local_id_ : verts_[u].local_id; }
   uint32_t input_id(uint32_t u) const { return u == kInfinite ? kInfinite : ids_[u]; }
-  void triangulate(const double* input_xyz, bool resort);
+  void triangulate(const double* input_xyz, bool resort, const std::function<void(size_t)>* wait_for);
+  // Copies the input points of insertion positions [fetched_, end) and
+  // more (a batch) into verts_, after waiting for them when streamed.
+  void fetch(size_t end);
   size_t start();
   void ring(uint32_t u, std::vector<uint32_t>& out) const;
   uint32_t locate(uint32_t u, uint32_t start);
@@ -237,6 +254,11 @@ class Delaunay {
   size_t sorted_n_ = 0;
   double sorted_walk_steps_ = 0;
   uint64_t walk_steps_ = 0;
+  // The points being triangulated and how many of them (in insertion
+  // order) have been copied; set only during build() and rebuild().
+  const double* source_ = nullptr;
+  const std::function<void(size_t)>* wait_for_ = nullptr;
+  size_t fetched_ = 0;
 };
 
 template <class F>

@@ -18,6 +18,7 @@
 #include <CGAL/convex_hull_3.h>
 #include <doctest/doctest.h>
 
+#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <cmath>
@@ -26,6 +27,7 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -58,6 +60,18 @@ using vtm_delaunay::Error;
 using vtm_delaunay::kInfinite;
 using vtm_delaunay::kNone;
 using vtm_delaunay::Options;
+
+// Each vertex's neighbours along the edges of the finite tets: the vertex
+// graph computed the slow, obvious way.
+std::vector<std::set<uint32_t>> edges_of_finite_tets(const Delaunay& D) {
+  std::vector<std::set<uint32_t>> edges(D.num_vertices());
+  const std::vector<uint32_t> tets = D.finite_tets();
+  for (size_t t = 0; t < tets.size(); t += 4)
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        if (i != j) edges[tets[t + i]].insert(tets[t + j]);
+  return edges;
+}
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using CPoint = K::Point_3;
@@ -989,12 +1003,7 @@ TEST_CASE("API: tets_around_vertex, vertex_tet, circumcenter, counts") {
         for (size_t i = 0; i < moved.size(); ++i) moved[i] += 1e-3 * std::sin(double(7 * i + 1));
         D.rebuild(moved.data());
       }
-      std::vector<std::set<uint32_t>> edges(n);
-      const std::vector<uint32_t> tets = D.finite_tets();
-      for (size_t t = 0; t < tets.size(); t += 4)
-        for (int i = 0; i < 4; ++i)
-          for (int j = 0; j < 4; ++j)
-            if (i != j) edges[tets[t + i]].insert(tets[t + j]);
+      const std::vector<std::set<uint32_t>> edges = edges_of_finite_tets(D);
       std::vector<uint32_t> start, adj;
       D.vertex_graph(start, adj);
       REQUIRE(start.size() == n + 1);
@@ -1047,4 +1056,81 @@ TEST_CASE("API: a default-constructed Delaunay is empty") {
   CHECK(D.num_finite_tets() == 0);
   CHECK(D.num_tet_slots() == 0);
   CHECK(D.finite_tets().empty());
+}
+
+TEST_CASE("vertex_graph: the same graph on 1, 2 and 3 threads, and the right one") {
+  // Large enough (>= 4096 vertices) for the parallel path; a grid part makes
+  // cospherical ties, so the perturbation decides some edges.
+  Points p = dcheck::gen_cube(20000, 5);
+  const Points grid = dcheck::gen_grid(12, 1.0 / 11);
+  p.insert(p.end(), grid.begin(), grid.end());
+  const size_t n = npoints(p);
+  Delaunay D;
+  D.build(p.data(), n);
+  const std::vector<std::set<uint32_t>> edges = edges_of_finite_tets(D);
+  std::vector<uint32_t> start1, adj1;
+  D.vertex_graph(start1, adj1, 1);
+  size_t bad = 0;
+  for (uint32_t v = 0; v < n; ++v)
+    bad += std::vector<uint32_t>(adj1.begin() + start1[v], adj1.begin() + start1[v + 1]) !=
+           std::vector<uint32_t>(edges[v].begin(), edges[v].end());
+  CHECK(bad == 0);
+  for (unsigned threads : {2u, 3u}) {
+    std::vector<uint32_t> start, adj;
+    D.vertex_graph(start, adj, threads);
+    CHECK(start == start1);
+    CHECK(adj == adj1);
+  }
+}
+
+TEST_CASE("rebuild streamed: points handed over in insertion order give the same tets") {
+  Points p = dcheck::gen_ball(30000, 9);
+  const size_t n = npoints(p);
+  for (bool resort : {false, true}) {
+    Delaunay plain, streamed;
+    plain.build(p.data(), n);
+    streamed.build(p.data(), n);
+    if (resort) {
+      // An insert() makes the next rebuild sort again; it then needs every
+      // point before it starts.
+      const double extra[3] = {0.01, 0.02, 0.03};
+      plain.insert(extra);
+      streamed.insert(extra);
+    }
+    CHECK(streamed.rebuild_keeps_order() == !resort);
+    const size_t m = plain.num_vertices();
+    Points moved(3 * m);
+    for (size_t i = 0; i < moved.size(); ++i)
+      moved[i] = (i < p.size() ? p[i] : 0.02) + 1e-3 * std::sin(double(3 * i + 2));
+    plain.rebuild(moved.data());
+    // A producer thread writes the points in insertion order into a buffer
+    // of NaNs; the kernel must read none before it is handed over.
+    const std::vector<uint32_t> order = streamed.insertion_order();
+    REQUIRE(order.size() == m);
+    Points buffer(3 * m, std::numeric_limits<double>::quiet_NaN());
+    std::atomic<size_t> ready{0};
+    size_t most_asked = 0;
+    std::thread producer([&] {
+      for (size_t i = 0; i < m; ++i) {
+        std::copy(&moved[3 * size_t(order[i])], &moved[3 * size_t(order[i])] + 3, &buffer[3 * size_t(order[i])]);
+        if (i % 97 == 96 || i + 1 == m) ready.store(i + 1, std::memory_order_release);
+      }
+    });
+    streamed.rebuild(buffer.data(), [&](size_t k) {
+      most_asked = std::max(most_asked, k);
+      while (ready.load(std::memory_order_acquire) < k) std::this_thread::yield();
+    });
+    producer.join();
+    CHECK(most_asked == m);
+    CHECK(streamed.check() == "");
+    CHECK(streamed.finite_tets() == plain.finite_tets());
+  }
+  // A non-finite point is reported when it is read, by its index.
+  Delaunay D;
+  D.build(p.data(), n);
+  Points bad = p;
+  bad[3 * 1234 + 1] = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH_AS(D.rebuild(bad.data(), [](size_t) {}), "point 1234 has a non-finite coordinate", Error);
+  D.rebuild(p.data());  // and it can be built again
+  CHECK(D.check() == "");
 }

@@ -46,6 +46,16 @@ vtm::Options uniform(size_t n) {
   return o;
 }
 
+// The paper's update and iteration count, under which the tricks of §3.6
+// were measured (README): the over-relaxation changes how far the vertices
+// move per iteration, which is what selective optimisation, teleportation
+// and the capture threshold react to.
+vtm::Options paper_update(vtm::Options o) {
+  o.over_relaxation = 1.0;
+  o.iterations = 50;
+  return o;
+}
+
 }  // namespace
 
 TEST_CASE("torus, 1000 vertices, uniform: valid, on budget, the paper's mean quality") {
@@ -278,7 +288,7 @@ static std::pair<double, int> interior_quality(const vtm::TetMesh& m) {
 
 TEST_CASE("selective optimisation: fewer vertex updates, a valid mesh without slivers") {
   const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
-  vtm::Options o = uniform(1000);
+  vtm::Options o = paper_update(uniform(1000));
   o.selective_move = 0;
   vtm::MeshInfo full_info, sel_info;
   const vtm::TetMesh full = vtm::mesh(torus, o, &full_info);
@@ -320,7 +330,7 @@ TEST_CASE("teleportation: fewer bad interior tets, a better worst one, the budge
   double worst_off = 1, worst_on = 1;
   int bad_off = 0, bad_on = 0;
   for (uint64_t seed : {1, 2, 3, 4}) {
-    vtm::Options o = uniform(1000);
+    vtm::Options o = paper_update(uniform(1000));
     o.seed = seed;
     o.sliver_removal = false;
     o.improvement = false;
@@ -354,7 +364,7 @@ TEST_CASE("capture threshold: interior vertices stop jumping onto the surface la
   // an edge that the last iterations must absorb; with it, 0 to 8.
   const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
   for (uint64_t seed : {1, 2}) {
-    vtm::Options o = uniform(1000);
+    vtm::Options o = paper_update(uniform(1000));
     o.seed = seed;
     o.capture_area = 0;
     const auto [paper, m, paper_info, info] =
@@ -373,4 +383,33 @@ TEST_CASE("capture threshold: interior vertices stop jumping onto the surface la
   vtm::Options bad = uniform(1000);
   bad.capture_area = -1;
   CHECK_THROWS_AS(vtm::mesh(torus, bad), vtm::Error);
+}
+
+TEST_CASE("over-relaxation: a better mesh in fewer iterations than the paper's update") {
+  // The optimisation's own tets (no improvement after it), over two seeds:
+  // 40 over-relaxed iterations against 40 and 50 of the paper's update.
+  const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
+  for (uint64_t seed : {1, 2}) {
+    vtm::Options o = uniform(1000);
+    o.seed = seed;
+    o.improvement = false;
+    o.iterations = 40;
+    const vtm::TetMesh relaxed = vtm::mesh(torus, o);
+    o.over_relaxation = 1.0;
+    const vtm::TetMesh paper40 = vtm::mesh(torus, o);
+    o.iterations = 50;
+    const vtm::TetMesh paper50 = vtm::mesh(torus, o);
+    check_valid(relaxed);
+    const double r = mean_radius_ratio(relaxed), p40 = mean_radius_ratio(paper40), p50 = mean_radius_ratio(paper50);
+    MESSAGE("seed " << seed << ": mean radius ratio, w = 1.2 in 40 iterations " << r << "; w = 1 in 40 " << p40
+                    << ", in 50 " << p50);
+    CHECK(r > p40);
+    CHECK(r > p50);
+    CHECK(vtm::quality_report(relaxed, &torus).slivers == 0);
+  }
+  vtm::Options bad = uniform(1000);
+  for (double w : {0.0, 2.0, -1.0}) {
+    bad.over_relaxation = w;
+    CHECK_THROWS_AS(vtm::mesh(torus, bad), vtm::Error);
+  }
 }

@@ -68,6 +68,8 @@ void check_options(const Options& o) {
   if (!(o.selective_move >= 0) || !std::isfinite(o.selective_move))
     throw Error(Error::Code::Usage, "the selective move threshold must be a finite number >= 0");
   if (o.teleport_every < 0) throw Error(Error::Code::Usage, "the teleportation period must be >= 0");
+  if (!(o.over_relaxation > 0 && o.over_relaxation < 2))
+    throw Error(Error::Code::Usage, "the over-relaxation factor must be in (0, 2)");
   if (!(o.capture_area >= 0) || !std::isfinite(o.capture_area))
     throw Error(Error::Code::Usage, "the capture threshold must be finite and >= 0");
   if (!(o.edge_length >= 0) || !std::isfinite(o.edge_length))
@@ -278,6 +280,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   odt.selective_move = options.selective_move;
   odt.teleport_every = options.teleport_every;
   odt.capture_area = options.capture_area;
+  odt.over_relaxation = options.over_relaxation;
   odt.edge_scale = edge_scale;
   info.edge_scale = edge_scale;
   // The refinement stages run refinement_iterations each, the last stage

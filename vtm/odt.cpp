@@ -5,6 +5,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <thread>
 
 #include "inside.h"
 #include "kdtree.h"
@@ -307,6 +309,10 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
   // once the quadrature has decided, so until then it is the last
   // iteration's answer.
   std::vector<uint8_t> is_boundary(n, 0);
+  // Whether dt already holds the Delaunay of the current points (built while
+  // the last moves were computed), and how long that took.
+  bool rebuilt = false;
+  double next_delaunay_seconds = 0;
 
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     OdtIteration it;
@@ -315,10 +321,13 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     auto t0 = clock::now();
     if (iteration == 1) {
       dt.build(points.data(), n);
-    } else {
+      it.seconds_delaunay = seconds_since(t0);
+    } else if (!rebuilt) {
       dt.rebuild(points.data());
+      it.seconds_delaunay = seconds_since(t0);
+    } else {
+      it.seconds_delaunay = next_delaunay_seconds;  // built during the last moves
     }
-    it.seconds_delaunay = seconds_since(t0);
 
     // Boundary quadrature: each sample goes to its nearest vertex (§3.5).
     t0 = clock::now();
@@ -333,7 +342,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       // moves little between iterations.
       const bool use_tree = iteration == 1 && !start_owners;
       PointTree tree(points.data(), use_tree ? n : 0);
-      graph.build(dt);
+      graph.build(dt, threads);
       // The largest move around each vertex (its own and its new Delaunay
       // neighbours', teleports included) bounds how fast the leads of its
       // samples can shrink.
@@ -381,33 +390,37 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       it.walks = use_tree ? ns + nc : walks.load();
       std::fill(area.begin(), area.end(), 0.0);
       std::fill(normal_sum.begin(), normal_sum.end(), 0.0);
-      for (size_t s = 0; s < ns; ++s) {
-        const double* p = &boundary.surface_points[3 * s];
-        const size_t v = owner[s];
-        accumulate(&surface[4 * v], p, boundary.surface_weights[s]);
-        area[v] += boundary.surface_areas[s];
-        if (!boundary.surface_normals.empty())
-          for (int k = 0; k < 3; ++k)
-            normal_sum[3 * v + size_t(k)] += boundary.surface_areas[s] * boundary.surface_normals[3 * s + size_t(k)];
-      }
       std::fill(crease_edge.begin(), crease_edge.end(), vtm_delaunay::kNone);
-      for (size_t s = 0; s < nc; ++s) {
-        const double* p = &boundary.crease_points[3 * s];
-        const size_t v = owner[ns + s];
-        accumulate(&crease[4 * v], p, boundary.crease_weights[s]);
-        if (!boundary.crease_elements.empty()) {
-          // Remember up to 3 distinct crease edges per vertex.
-          uint32_t* e = &crease_edge[3 * v];
-          const uint32_t x = boundary.crease_elements[s];
-          for (int k = 0; k < 3; ++k) {
-            if (e[k] == x) break;
-            if (e[k] == vtm_delaunay::kNone) {
-              e[k] = x;
-              break;
+      // The sums per vertex, each part of the vertices on its own thread
+      // (each vertex adds its samples in sample order, as on one thread).
+      parallel_ranges(n, threads, 4096, [&](size_t, size_t lo, size_t hi) {
+        for (size_t s = 0; s < ns; ++s) {
+          const size_t v = owner[s];
+          if (v < lo || v >= hi) continue;
+          accumulate(&surface[4 * v], &boundary.surface_points[3 * s], boundary.surface_weights[s]);
+          area[v] += boundary.surface_areas[s];
+          if (!boundary.surface_normals.empty())
+            for (int k = 0; k < 3; ++k)
+              normal_sum[3 * v + size_t(k)] += boundary.surface_areas[s] * boundary.surface_normals[3 * s + size_t(k)];
+        }
+        for (size_t s = 0; s < nc; ++s) {
+          const size_t v = owner[ns + s];
+          if (v < lo || v >= hi) continue;
+          accumulate(&crease[4 * v], &boundary.crease_points[3 * s], boundary.crease_weights[s]);
+          if (!boundary.crease_elements.empty()) {
+            // Remember up to 3 distinct crease edges per vertex.
+            uint32_t* e = &crease_edge[3 * v];
+            const uint32_t x = boundary.crease_elements[s];
+            for (int k = 0; k < 3; ++k) {
+              if (e[k] == x) break;
+              if (e[k] == vtm_delaunay::kNone) {
+                e[k] = x;
+                break;
+              }
             }
           }
         }
-      }
+      });
 
       // The capture threshold (see OdtOptions::capture_area): an interior
       // vertex that takes only a sliver of the surface stays interior.
@@ -519,14 +532,19 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
         }
       }
     });
-    for (uint32_t t = 0; t < slots; ++t) {
-      if (tet_weight[t] == 0) continue;
-      const auto v = dt.tet_vertices(t);
-      const double* center = &tet_center[3 * size_t(t)];
-      for (int k = 0; k < 4; ++k) accumulate(&interior[4 * size_t(v[k])], center, tet_weight[t]);
-      if (tet_inside[t])
-        for (int k = 0; k < 4; ++k) accumulate(&inner[4 * size_t(v[k])], center, tet_weight[t]);
-    }
+    // The sums per vertex, by parts of the vertices as for the samples.
+    parallel_ranges(n, threads, 4096, [&](size_t, size_t lo, size_t hi) {
+      for (uint32_t t = 0; t < slots; ++t) {
+        if (tet_weight[t] == 0) continue;
+        const auto v = dt.tet_vertices(t);
+        const double* center = &tet_center[3 * size_t(t)];
+        for (int k = 0; k < 4; ++k) {
+          if (v[k] < lo || v[k] >= hi) continue;
+          accumulate(&interior[4 * size_t(v[k])], center, tet_weight[t]);
+          if (tet_inside[t]) accumulate(&inner[4 * size_t(v[k])], center, tet_weight[t]);
+        }
+      }
+    });
 
     const bool balance = options.edge_scale > 0 && options.balance_every > 0 &&
                          iteration % options.balance_every == 0 && iteration <= balance_last;
@@ -564,11 +582,27 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       return false;
     };
     // Moves: corners, then creases, then the surface, then the interior.
-    // In parallel, each vertex its own slots; the counts follow in order.
+    // Each vertex writes its own slots; the counts follow in order.
     double max_move = 0;
     if (kinds) kinds->resize(n);
-    parallel_for(n, mu_threads, 8192, [&](size_t begin, size_t end) {
-    for (size_t v = begin; v < end; ++v) {
+    // Where the teleported and balanced vertices go: the centroid of their
+    // destination tet (their Eq. 8 move still counts in max_move). Computed
+    // now: dt may be rebuilt while the moves are made.
+    std::vector<uint32_t> destination;
+    std::vector<double> centroids;
+    if (!teleport.empty()) {
+      destination.assign(n, vtm_delaunay::kNone);
+      for (size_t i = 0; i < teleport.size(); i += 2) {
+        destination[teleport[i]] = uint32_t(i / 2);
+        const auto q = dt.tet_vertices(teleport[i + 1]);
+        for (int k = 0; k < 3; ++k)
+          centroids.push_back(0.25 * (points[3 * size_t(q[0]) + k] + points[3 * size_t(q[1]) + k] +
+                                      points[3 * size_t(q[2]) + k] + points[3 * size_t(q[3]) + k]));
+      }
+    }
+    const bool relax = options.over_relaxation != 1.0 &&
+                       iteration <= options.over_relaxation_until * options.max_iterations;
+    auto update_vertex = [&](size_t v) {
       const double* old = &points[3 * v];
       double* p = &next[3 * v];
       const double* acc = nullptr;
@@ -598,9 +632,12 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
           std::copy(c.point, c.point + 3, p);
         } else if (acc) {
           for (int k = 0; k < 3; ++k) p[k] = acc[k] / acc[3];
+          if (acc == &interior[4 * v] && relax)
+            for (int k = 0; k < 3; ++k) p[k] = old[k] + options.over_relaxation * (p[k] - old[k]);
           // An interior vertex must stay inside the domain. One with no
           // boundary neighbour has two layers of Voronoi cells between it
-          // and the surface, more than Eq. 8 moves it: no test needed.
+          // and the surface, more than Eq. 8 moves it (over-relaxed too): no
+          // test needed.
           if (acc == &interior[4 * v] && next_to_boundary(v) && !inside(*boundary.tree, p))
             std::copy(old, old + 3, p);
         } else {
@@ -617,20 +654,61 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
                                  (p[2] - old[2]) * (p[2] - old[2]));
       move[v] = d / (edge_unit * mu(p));
       step[v] = d;
+      if (!destination.empty() && destination[v] != vtm_delaunay::kNone) {
+        std::copy(&centroids[3 * size_t(destination[v])], &centroids[3 * size_t(destination[v])] + 3, p);
+        step[v] = std::sqrt(distance2(p, &points[3 * v]));  // for the quadrature's skip rule
+      }
+    };
+    // With two threads or more, the next Delaunay is built on its own thread
+    // while this one computes the moves, in the kernel's insertion order,
+    // handing them over as they come (the kernel is sequential, the moves
+    // cost about half of it: both fit in the time of the Delaunay). One
+    // thread: the moves in parallel, then the Delaunay, as before.
+    double seconds_next_delaunay = 0;
+    if (threads >= 2) {
+      const std::vector<uint32_t> order = dt.insertion_order();  // the kernel reorders its copy as it goes
+      std::atomic<size_t> ready{0};
+      std::exception_ptr failed;
+      std::thread builder([&] {
+        const auto start = clock::now();
+        try {
+          dt.rebuild(next.data(), [&](size_t k) {
+            while (ready.load(std::memory_order_acquire) < k) std::this_thread::yield();
+          });
+        } catch (...) {
+          failed = std::current_exception();
+        }
+        seconds_next_delaunay = seconds_since(start);
+      });
+      size_t published = 0;
+      try {
+        for (size_t i = 0; i < n; ++i) {
+          update_vertex(order[i]);
+          if ((i & 511) == 511) ready.store(published = i + 1, std::memory_order_release);
+        }
+      } catch (...) {
+        // Let the builder finish on the old positions, then report.
+        for (size_t i = published; i < n; ++i)
+          std::copy(&points[3 * size_t(order[i])], &points[3 * size_t(order[i])] + 3, &next[3 * size_t(order[i])]);
+        ready.store(n, std::memory_order_release);
+        builder.join();
+        throw;
+      }
+      ready.store(n, std::memory_order_release);
+      it.seconds_update = seconds_since(t0);
+      builder.join();
+      if (failed) std::rethrow_exception(failed);
+      rebuilt = true;
+    } else {
+      parallel_for(n, mu_threads, 8192, [&](size_t begin, size_t end) {
+        for (size_t v = begin; v < end; ++v) update_vertex(v);
+      });
+      it.seconds_update = seconds_since(t0);
+      rebuilt = false;
     }
-    });
     for (size_t v = 0; v < n; ++v) {
       it.updated += updates(v);
       max_move = std::max(max_move, move[v]);
-    }
-    for (size_t i = 0; i < teleport.size(); i += 2) {
-      const size_t v = teleport[i];
-      const auto q = dt.tet_vertices(teleport[i + 1]);
-      double* p = &next[3 * v];
-      for (int k = 0; k < 3; ++k)
-        p[k] = 0.25 * (points[3 * size_t(q[0]) + k] + points[3 * size_t(q[1]) + k] +
-                       points[3 * size_t(q[2]) + k] + points[3 * size_t(q[3]) + k]);
-      step[v] = std::sqrt(distance2(p, &points[3 * v]));  // for the quadrature's skip rule
     }
     points.swap(next);
     // Selective from the next iteration on, once 90% of the moves are small.
@@ -639,14 +717,14 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       std::nth_element(sorted.begin(), sorted.begin() + ptrdiff_t(9 * n / 10), sorted.end());
       selective = sorted[9 * n / 10] < options.selective_move;
     }
-    it.seconds_update = seconds_since(t0);
     it.max_move = max_move;
     record.push_back(it);
+    next_delaunay_seconds = seconds_next_delaunay;
     const bool go_on = !options.on_iteration || options.on_iteration(iteration, max_move);
     if (!go_on || max_move < options.tolerance) break;
   }
-  // The connectivity of the final positions.
-  if (!record.empty()) dt.rebuild(points.data());
+  // The connectivity of the final positions (unless built with the moves).
+  if (!record.empty() && !rebuilt) dt.rebuild(points.data());
   if (sample_owners) *sample_owners = owner;
   return record;
 }

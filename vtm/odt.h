@@ -58,6 +58,15 @@ struct OdtOptions {
   // samples are left out of that iteration's CCVT. 0 gives the paper's
   // rule (any sample makes a boundary vertex).
   double capture_area = 0.1;
+  // Over-relaxation of the interior moves (beyond the paper): for the first
+  // over_relaxation_until (a fraction of max_iterations) iterations, an
+  // interior vertex goes over_relaxation times its Eq. 8 step, x + w (x* - x).
+  // Like over-relaxed Lloyd iterations, this converges in fewer iterations
+  // (bunny00 49K, K = 1, 40 iterations at w = 1.2: mean radius ratio 0.894,
+  // against 0.888 after 50 at w = 1); w > 1 to the end keeps the vertices
+  // from settling (0.84), hence the cut-off. 1 gives the paper's update.
+  double over_relaxation = 1.0;
+  double over_relaxation_until = 0.75;
   // Selective optimisation (§3.6): once the bulk of the vertices (the 90th
   // percentile of the moves) moves less than selective_move edge lengths,
   // and boundary balancing is over, each iteration updates only the
@@ -143,7 +152,7 @@ OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, con
 // neighbours are adj[start[v] .. start[v+1]).
 struct VertexGraph {
   std::vector<uint32_t> start, adj;
-  void build(const vtm_delaunay::Delaunay& dt) { dt.vertex_graph(start, adj); }
+  void build(const vtm_delaunay::Delaunay& dt, unsigned threads = 1) { dt.vertex_graph(start, adj, threads); }
 };
 
 // What a vertex was at the last iteration (the quadrature decides).

@@ -54,4 +54,17 @@ void parallel_for(size_t n, unsigned threads, size_t grain, Body&& body) {
     if (e) std::rethrow_exception(e);
 }
 
+// Calls body(k, lo, hi) once per part k of [0, n) split into `threads`
+// contiguous ranges, each on its own thread. For scatters into per-vertex
+// sums: each part scans all the items and adds only those of its own
+// vertices, so every vertex sums its items in item order and the result is
+// the same on any thread count.
+template <class Body>
+void parallel_ranges(size_t n, unsigned threads, size_t grain, Body&& body) {
+  const size_t parts = std::max<size_t>(1, std::min<size_t>(threads, n / std::max<size_t>(grain, 1)));
+  parallel_for(parts, unsigned(parts), 1, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) body(k, n * k / parts, n * (k + 1) / parts);
+  });
+}
+
 }  // namespace vtm

@@ -29,7 +29,7 @@ const char* kMeshHelp =
     "                         from the boundary (default 1)\n"
     "  --feature-angle A      crease angle threshold in degrees (default 20)\n"
     "  --no-features          no creases or corners\n"
-    "  --iterations I         optimisation iteration cap (default 50)\n"
+    "  --iterations I         optimisation iteration cap (default 40)\n"
     "  --tolerance T          stop when no vertex moves more than T * size (1e-3)\n"
     "  --seed S               seed of the random choices (default 1)\n"
     "  --refinement           use the refinement schedule (default: only when the\n"
@@ -42,6 +42,9 @@ const char* kMeshHelp =
     "  --capture-area A       an interior vertex becomes a boundary vertex only if\n"
     "                         its share of the surface is at least A of a typical\n"
     "                         boundary vertex's (default 0.1; 0: the paper's rule)\n"
+    "  --over-relaxation W    interior vertices move W times their ODT step in the\n"
+    "                         first 75% of the iterations (default 1.2; 1: the\n"
+    "                         paper's update)\n"
     "  --sliver-removal       move the vertices of slivers before the extraction\n"
     "                         (default: off; the improvement removes them)\n"
     "  --no-sliver-removal    the default\n"
@@ -184,6 +187,10 @@ int run_mesh(Args& args) {
     } else if (a == "--capture-area") {
       run.options.capture_area = args.number(a);
       if (!(run.options.capture_area >= 0)) throw UsageError{a + " must be >= 0"};
+    } else if (a == "--over-relaxation") {
+      run.options.over_relaxation = args.number(a);
+      if (!(run.options.over_relaxation > 0 && run.options.over_relaxation < 2))
+        throw UsageError{a + " must be in (0, 2)"};
     } else if (a == "--teleport-every") {
       run.options.teleport_every = int(args.integer(a, 0, 100000));
     } else if (a == "--sliver-removal") {
