@@ -213,8 +213,8 @@ void Delaunay::triangulate(const double* input_xyz, bool resort, const std::func
 
 void Delaunay::fetch(size_t end) {
   if (end <= fetched_) return;
-  // In batches: one wait per 1024 points keeps the waiting cheap.
-  end = std::min(num_vertices(), std::max(end, fetched_ + 1024));
+  // In batches: one wait per 256 points keeps the waiting cheap.
+  end = std::min(num_vertices(), std::max(end, fetched_ + 256));
   if (wait_for_) (*wait_for_)(end);
   for (size_t u = fetched_; u < end; ++u) {
     const double* p = source_ + 3 * size_t(ids_[u]);

@@ -114,6 +114,26 @@ TEST_CASE("the same input, options and seed give the same mesh, bit for bit") {
   check_valid(c);
 }
 
+TEST_CASE("bit for bit on 1, 2 and 3 threads where every pass is split") {
+  // 9000 vertices: above the sizes where the per-vertex sums (2 x 4096
+  // vertices), the vertex graph (4096) and the per-tet passes split between
+  // threads; the 10 iterations include the boundary balancing rounds of
+  // iterations 5 and 10, whose moves the streamed Delaunay must see.
+  const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
+  vtm::Options o = uniform(9000);
+  o.iterations = 10;
+  o.threads = 1;
+  const vtm::TetMesh a = vtm::mesh(torus, o);
+  for (int threads : {2, 3}) {
+    o.threads = threads;
+    const vtm::TetMesh b = vtm::mesh(torus, o);
+    CAPTURE(threads);
+    CHECK(b.points == a.points);
+    CHECK(b.tets == a.tets);
+    CHECK(b.triangles == a.triangles);
+  }
+}
+
 TEST_CASE("a cube keeps its corners and edges") {
   const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
   const vtm::Surface cube = vtm::make_box(lo, hi, 4);

@@ -684,7 +684,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       try {
         for (size_t i = 0; i < n; ++i) {
           update_vertex(order[i]);
-          if ((i & 511) == 511) ready.store(published = i + 1, std::memory_order_release);
+          if ((i & 127) == 127) ready.store(published = i + 1, std::memory_order_release);
         }
       } catch (...) {
         // Let the builder finish on the old positions, then report.
