@@ -117,10 +117,10 @@ struct Options {
   // then run `iterations` more. Used from refinement_min_vertices up; never:
   // all vertices from the start. automatic uses it when the surface has
   // sharp features (creases or corners): there it lifts the quality
-  // (fandisk's minimum radius ratio 0.38 -> 0.40 and joint's mean
-  // 0.861 -> 0.871, over 3 seeds), while on smooth surfaces it gives the
-  // same quality in more time (torus 0.887 either way in 1.2x the time,
-  // bunny00 49K 0.875 either way in 1.3x).
+  // (radius ratio min / mean: fandisk 0.415 / 0.892 -> 0.492 / 0.896,
+  // joint 0.399 / 0.874 -> 0.515 / 0.883), while on smooth surfaces it gives
+  // about the same quality in more time (bunny00 49K: 0.894 either way in
+  // 1.5x the time; torus 0.904 -> 0.907 in 1.07x).
   enum class Refinement { automatic, always, never };
   Refinement refinement = Refinement::automatic;
   double refinement_growth = 0.5;
@@ -147,16 +147,16 @@ struct Options {
   // vertex to at least capture_area of a typical boundary vertex's share
   // of the surface. Most vertices that take less are interior vertices of
   // the first layer touching a gap; jumping onto the surface they leave
-  // slivers behind (bunny00 49K, K = 1: mean radius ratio 0.885 -> 0.888,
-  // minimum 0.38 -> 0.43). 0 gives the paper's rule: any quadrature sample
-  // makes its nearest vertex a boundary vertex.
+  // slivers behind (mean radius ratio, bunny00 49K, K = 1: 0.892 -> 0.894;
+  // it rises on every bench model). 0 gives the paper's rule: any
+  // quadrature sample makes its nearest vertex a boundary vertex.
   double capture_area = 0.1;
   // Over-relaxation (beyond the paper): in the first 75% of the iterations
   // of each stage, an interior vertex moves over_relaxation times its Eq. 8
   // step. It converges in fewer iterations: 40 iterations at 1.2 give a
   // better mesh than 50 at 1 (mean radius ratio over 3 seeds: bunny00 49K,
   // K = 1, 0.888 -> 0.894; torus 0.898 -> 0.905; fandisk 0.892 -> 0.896;
-  // joint 0.883 either way). In (0, 2); 1 gives the paper's update.
+  // joint 0.883 -> 0.882). In (0, 2); 1 gives the paper's update.
   double over_relaxation = 1.2;
   // After the optimisation, move the vertices of the remaining slivers
   // (inside tets with radius ratio below 0.4) to nearby positions that
@@ -172,7 +172,7 @@ struct Options {
   // smooth the vertices (interior ones freely, surface ones on the input
   // surface; crease and corner vertices stay). Each change raises the mean
   // radius ratio and lowers no local minimum (bunny00 49K, K = 1: mean
-  // radius ratio 0.876 -> 0.888, worst tet 0.007 -> 0.43). false keeps the
+  // radius ratio 0.882 -> 0.894, worst tet 0.009 -> 0.45). false keeps the
   // Delaunay mesh.
   bool improvement = true;
   // Threads for the parallel passes: 0 = the hardware's (at most 8). The

@@ -104,7 +104,9 @@ class Delaunay {
   // throws when it is read, leaving the triangulation to be built again.
   void rebuild(const double* xyz, const std::function<void(size_t)>& wait_for);
   // Whether the next rebuild() keeps the current insertion order, and that
-  // order: input indices, the order in which rebuild() reads the points.
+  // order: input indices, the order in which rebuild() reads the points. A
+  // streamed rebuild's producer must work from a copy: the kernel reorders
+  // its own during the build.
   bool rebuild_keeps_order() const;
   const std::vector<uint32_t>& insertion_order() const { return ids_; }
 

@@ -64,7 +64,8 @@ struct OdtOptions {
   // Like over-relaxed Lloyd iterations, this converges in fewer iterations
   // (bunny00 49K, K = 1, 40 iterations at w = 1.2: mean radius ratio 0.894,
   // against 0.888 after 50 at w = 1); w > 1 to the end keeps the vertices
-  // from settling (0.84), hence the cut-off. 1 gives the paper's update.
+  // from settling (w = 1.3: 0.84), hence the cut-off. 1 gives the paper's
+  // update.
   double over_relaxation = 1.0;
   double over_relaxation_until = 0.75;
   // Selective optimisation (§3.6): once the bulk of the vertices (the 90th
