@@ -210,7 +210,9 @@ struct MeshInfo {
   double edge_scale = 0;                  // target edge length = edge_scale * mu(x)
   int iterations = 0;                     // optimisation iterations run
   bool refinement = false;                // the refinement schedule was used (Options::refinement)
-  // The optimisation's time split, summed over its iterations.
+  // The optimisation's time split, summed over its iterations. On two
+  // threads or more the Delaunay is built while the vertex updates are
+  // computed, so the three add up to more than the optimisation's time.
   double seconds_delaunay = 0, seconds_quadrature = 0, seconds_update = 0;
   double last_move = 0;                   // largest relative move of the last one
   int selective_from = 0;                 // first selective iteration (0: none)

@@ -106,17 +106,22 @@ TEST_CASE("vtm mesh: exit codes, and a failed run leaves the old output alone") 
   CHECK(run_vtm("mesh " + torus + " -o x.mesh --teleport-every -1").exit_code == 64);
   CHECK(run_vtm("mesh " + torus + " -o x.mesh --selective -0.1").exit_code == 64);
   CHECK(run_vtm("mesh " + torus + " -o x.mesh --capture-area -1").exit_code == 64);
+  CHECK(run_vtm("mesh " + torus + " -o x.mesh --over-relaxation 2").exit_code == 64);
+  CHECK(run_vtm("mesh " + torus + " -o x.mesh --over-relaxation 0").exit_code == 64);
   CHECK(run_vtm("mesh " + torus + " -o x.mesh --threads many").exit_code == 64);
   // The tricks' switches are taken (and reported).
   const auto tricks = run_vtm("mesh " + torus + " -n 300 -k 0 --no-refinement --selective 0.5 --teleport-every 2"
-                              " --capture-area 0 --no-sliver-removal --threads 1 -o " + dir + "/tricks.mesh");
+                              " --capture-area 0 --no-sliver-removal --over-relaxation 1 --threads 1 -o " + dir +
+                              "/tricks.mesh");
   CHECK(tricks.exit_code == 0);
+  CHECK(tricks.out.find("over-relaxed") == std::string::npos);  // 1: the paper's update
   CHECK(tricks.out.find("selective        from iteration") != std::string::npos);
   CHECK(tricks.out.find("sliver removal") == std::string::npos);
   CHECK(tricks.out.find("improvement      ") != std::string::npos);  // on by default, reported
   const auto plain =
       run_vtm("mesh " + torus + " -n 300 -k 0 --no-improvement --sliver-removal -o " + dir + "/plain.mesh");
   CHECK(plain.exit_code == 0);
+  CHECK(plain.out.find("over-relaxed 1.2") != std::string::npos);  // the default, reported
   CHECK(plain.out.find("improvement      ") == std::string::npos);
   CHECK(plain.out.find("sliver removal   ") != std::string::npos);
 

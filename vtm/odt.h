@@ -110,6 +110,8 @@ struct OdtIteration {
   size_t updated = 0;        // vertices whose position was recomputed (all, unless selective)
   size_t walks = 0;          // quadrature samples that searched their nearest vertex
   bool selective = false;    // a selective iteration
+  // Seconds: the Delaunay's own time (with threads >= 2, it overlaps the
+  // last iteration's update, which is then counted up to its last move).
   double seconds_delaunay = 0, seconds_quadrature = 0, seconds_update = 0;
 };
 

@@ -108,8 +108,11 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
                 info.crease_samples);
     std::printf("  sizing grid      %d x %d x %d, lfs %.3g .. %.3g (median %.3g)\n", info.grid[0],
                 info.grid[1], info.grid[2], info.lfs_min, info.lfs_max, info.lfs_median);
-    std::printf("  optimisation     %d iterations (last max move %.2e of the edge length)\n",
-                info.iterations, info.last_move);
+    std::printf("  optimisation     %d iterations (last max move %.2e of the edge length)", info.iterations,
+                info.last_move);
+    if (options.over_relaxation != 1.0)
+      std::printf(", over-relaxed %g", options.over_relaxation);
+    std::printf("\n");
     if (info.slivers_before)
       std::printf("  sliver removal   %zu tets below radius ratio 0.4 -> %zu, %zu vertex moves\n",
                   info.slivers_before, info.slivers_after, info.sliver_moves);
