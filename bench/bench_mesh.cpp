@@ -802,7 +802,8 @@ int run_scale(const std::string& dir, double max_n, int repeat) {
     std::fflush(stdout);
   }
   std::printf("(dt/it, quad/it, upd/it: the optimisation's Delaunay, quadrature and vertex-update seconds\n"
-              " per iteration; optimise, extract and improve: the phases' totals; other: read, surface,\n"
+              " per iteration, the Delaunay overlapping the vertex updates on 2+ threads;\n"
+              " optimise, extract and improve: the phases' totals; other: read, surface,\n"
               " sizing, sampling and sliver removal; total: wall seconds from reading the file to the\n"
               " final mesh)\n");
   return failed ? 70 : 0;

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "vtm/parallel.h"
@@ -45,4 +46,29 @@ TEST_CASE("parallel_for rethrows a chunk's exception after all chunks end") {
                   std::runtime_error);
   // The other chunks still ran to their end.
   CHECK(done.load() == 64 - 64 / 8);
+}
+
+TEST_CASE("parallel_ranges: contiguous parts that cover [0, n) once, no smaller than the grain") {
+  for (unsigned threads : {1u, 2u, 3u, 8u})
+    for (size_t n : {size_t(0), size_t(5), size_t(4095), size_t(8192), size_t(100000)}) {
+      std::vector<std::pair<size_t, size_t>> parts(threads + 1, {0, 0});
+      std::atomic<size_t> calls{0};
+      vtm::parallel_ranges(n, threads, 4096, [&](size_t k, size_t lo, size_t hi) {
+        REQUIRE(k < parts.size());
+        parts[k] = {lo, hi};
+        ++calls;
+      });
+      CAPTURE(threads);
+      CAPTURE(n);
+      const size_t m = calls.load();
+      CHECK(m >= 1);
+      CHECK(m <= std::max<size_t>(1, threads));
+      size_t next = 0;
+      for (size_t k = 0; k < m; ++k) {
+        CHECK(parts[k].first == next);
+        CHECK((m == 1 || parts[k].second - parts[k].first >= 4096));
+        next = parts[k].second;
+      }
+      CHECK(next == n);
+    }
 }
