@@ -186,7 +186,7 @@ void Delaunay::triangulate(const double* input_xyz, bool resort, const std::func
   mark_.reserve(expect);
 
   for (size_t u = start(); u < n; ++u) {
-    fetch(u + 1);
+    if (u >= fetched_) fetch(u + 1);  // a batch at a time
     insert_vertex(uint32_t(u));
     if (options_.check_each_insertion) {
       std::string problem = check(true);

@@ -18,27 +18,13 @@ namespace {
 
 using vtm::VertexFreedom;
 
-double tet_rr(const vtm::TetMesh& m, size_t t) {
-  const uint32_t* q = &m.tets[4 * t];
-  return vtm::tet_radius_ratio(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]], &m.points[3 * q[3]]);
-}
-
-double volume(const vtm::TetMesh& m) {
-  double v = 0;
-  for (size_t t = 0; t < m.num_tets(); ++t) {
-    const uint32_t* q = &m.tets[4 * t];
-    v += vtm::tet_volume(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]], &m.points[3 * q[3]]);
-  }
-  return v;
-}
+// The sum of the signed tet volumes, and the radius ratio's minimum and
+// mean, as the quality report gives them.
+double volume(const vtm::TetMesh& m) { return vtm::quality_report(m).volume; }
 
 std::pair<double, double> min_mean(const vtm::TetMesh& m) {
-  double lo = 1, sum = 0;
-  for (size_t t = 0; t < m.num_tets(); ++t) {
-    lo = std::min(lo, tet_rr(m, t));
-    sum += tet_rr(m, t);
-  }
-  return {lo, sum / double(m.num_tets())};
+  const vtm::QualityReport r = vtm::quality_report(m);
+  return {r.radius_ratio_min, r.radius_ratio_mean};
 }
 
 // Boundary triangles as a set of sorted vertex triples.

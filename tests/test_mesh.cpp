@@ -20,24 +20,9 @@ void check_valid(const vtm::TetMesh& m) {
   CHECK(problems.empty());
 }
 
-double mean_radius_ratio(const vtm::TetMesh& m) {
-  double sum = 0;
-  for (size_t t = 0; t < m.num_tets(); ++t) {
-    const uint32_t* q = &m.tets[4 * t];
-    sum += vtm::tet_radius_ratio(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]],
-                                 &m.points[3 * q[3]]);
-  }
-  return sum / double(m.num_tets());
-}
-
-double total_volume(const vtm::TetMesh& m) {
-  double v = 0;
-  for (size_t t = 0; t < m.num_tets(); ++t) {
-    const uint32_t* q = &m.tets[4 * t];
-    v += vtm::tet_volume(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]], &m.points[3 * q[3]]);
-  }
-  return v;
-}
+// As the quality report gives them.
+double mean_radius_ratio(const vtm::TetMesh& m) { return vtm::quality_report(m).radius_ratio_mean; }
+double total_volume(const vtm::TetMesh& m) { return vtm::quality_report(m).volume; }
 
 vtm::Options uniform(size_t n) {
   vtm::Options o;

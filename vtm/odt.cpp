@@ -664,7 +664,6 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     // handing them over as they come (the kernel is sequential, the moves
     // cost about half of it: both fit in the time of the Delaunay). One
     // thread: the moves in parallel, then the Delaunay, as before.
-    double seconds_next_delaunay = 0;
     if (threads >= 2) {
       const std::vector<uint32_t> order = dt.insertion_order();  // the kernel reorders its copy as it goes
       std::atomic<size_t> ready{0};
@@ -678,7 +677,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
         } catch (...) {
           failed = std::current_exception();
         }
-        seconds_next_delaunay = seconds_since(start);
+        next_delaunay_seconds = seconds_since(start);
       });
       size_t published = 0;
       try {
@@ -719,7 +718,6 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     }
     it.max_move = max_move;
     record.push_back(it);
-    next_delaunay_seconds = seconds_next_delaunay;
     const bool go_on = !options.on_iteration || options.on_iteration(iteration, max_move);
     if (!go_on || max_move < options.tolerance) break;
   }
