@@ -5,6 +5,8 @@
 #   make docs      regenerate the pictures docs/demo-*.svg of the README
 #   make test      install missing Debian packages, build and run every test
 #   make bench     build and run the benchmarks (needs CGAL, the peer)
+#   make sweep     the CLI on every model of CGAL's demo data, a row each
+#                  (bench/sweep.cpp; options in SWEEP_FLAGS='--only joint --cgal')
 #   make clean
 #
 # CXXFLAGS, CPPFLAGS and LDFLAGS are yours: `make CXXFLAGS='-O3 -march=native'`
@@ -31,10 +33,11 @@ ENGINE_OBJ := $(ENGINE_SRC:%.cpp=$(BUILD)/obj/%.o)
 CLI_OBJ    := $(CLI_SRC:%.cpp=$(BUILD)/obj/%.o)
 TEST_BIN   := $(TEST_SRC:tests/%.cpp=$(BUILD)/tests/%)
 BENCH_BIN  := $(BENCH_SRC:bench/%.cpp=$(BUILD)/bench/%)
+SWEEP_BIN  := $(BUILD)/bench/sweep
 
 COMPILE = $(CXX) $(VTM_CPPFLAGS) $(CPPFLAGS) $(VTM_CXXFLAGS) $(CXXFLAGS)
 
-.PHONY: all demo docs test bench clean deps tests benches
+.PHONY: all demo docs test bench sweep clean deps tests benches
 .DEFAULT_GOAL := all
 
 all: $(BUILD)/vtm $(BUILD)/libvtm.a $(BUILD)/examples/mesh_sphere
@@ -67,6 +70,11 @@ $(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(BUILD)/libvtm.a
 	@mkdir -p $(@D)
 	$(CXX) $(CXXFLAGS) $(LDFLAGS) $^ -o $@ $(VTM_LDLIBS) $(PEER_LDLIBS)
 
+# Not in BENCH_SRC (bench/bench_*.cpp): a development tool, not a benchmark.
+$(SWEEP_BIN): $(BUILD)/obj/bench/sweep.o $(BUILD)/libvtm.a
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS) $(LDFLAGS) $^ -o $@ $(VTM_LDLIBS) $(PEER_LDLIBS)
+
 deps:
 	@scripts/install-deps
 
@@ -91,6 +99,22 @@ test: deps
 bench: deps
 	@$(MAKE) --no-print-directory benches
 	@set -e; for b in $(BENCH_BIN); do echo "== $$b"; $$b; done
+
+# The sweep's models: CGAL's demo data (package libcgal-demo, installed by
+# install-deps --sweep), extracted once; through a temporary directory so
+# that an interrupted extraction is redone.
+CGAL_DATA  := /usr/share/doc/libcgal-dev/data.tar.gz
+SWEEP_FLAGS ?=
+
+sweep: deps
+	@scripts/install-deps --sweep
+	@$(MAKE) --no-print-directory $(BUILD)/vtm $(SWEEP_BIN)
+	@if [ ! -d $(BUILD)/cgal-data/data/meshes ]; then \
+	  echo "extracting $(CGAL_DATA) into $(BUILD)/cgal-data"; \
+	  rm -rf $(BUILD)/cgal-data.part && mkdir -p $(BUILD)/cgal-data.part && \
+	  tar -xzf $(CGAL_DATA) -C $(BUILD)/cgal-data.part && \
+	  rm -rf $(BUILD)/cgal-data && mv $(BUILD)/cgal-data.part $(BUILD)/cgal-data; fi
+	$(SWEEP_BIN) --models $(BUILD)/cgal-data/data/meshes $(SWEEP_FLAGS)
 
 clean:
 	rm -rf $(BUILD) demo.mesh

@@ -69,6 +69,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.h"
 #include "delaunay/delaunay.h"
 
 namespace {
@@ -128,28 +129,6 @@ std::vector<double> moved(const std::vector<double>& p, double amplitude, uint64
   return q;
 }
 
-long status_kb(const char* key) {
-  FILE* f = std::fopen("/proc/self/status", "r");
-  if (!f) return -1;
-  char line[256];
-  long v = -1;
-  size_t len = std::strlen(key);
-  while (std::fgets(line, sizeof line, f))
-    if (std::strncmp(line, key, len) == 0) {
-      v = std::atol(line + len);
-      break;
-    }
-  std::fclose(f);
-  return v;
-}
-
-void reset_peak_rss() {
-  FILE* f = std::fopen("/proc/self/clear_refs", "w");
-  if (!f) return;
-  std::fputs("5", f);
-  std::fclose(f);
-}
-
 struct Sample {
   double seconds = -1;
   double cpu = -1;
@@ -158,12 +137,6 @@ struct Sample {
   bool ok = false;
 };
 
-double cpu_seconds() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
 struct Marker {
   long baseline_kb;
   Clock::time_point t0;
@@ -171,10 +144,10 @@ struct Marker {
 };
 
 Marker start_measure() {
-  reset_peak_rss();
+  bench::reset_peak();
   Marker m;
-  m.baseline_kb = status_kb("VmRSS:");
-  m.cpu0 = cpu_seconds();
+  m.baseline_kb = bench::status_kb("VmRSS:");
+  m.cpu0 = bench::cpu_now();
   m.t0 = Clock::now();
   return m;
 }
@@ -182,8 +155,8 @@ Marker start_measure() {
 Sample end_measure(const Marker& m, size_t tets) {
   Sample s;
   s.seconds = std::chrono::duration<double>(Clock::now() - m.t0).count();
-  s.cpu = cpu_seconds() - m.cpu0;
-  long hwm = status_kb("VmHWM:");
+  s.cpu = bench::cpu_now() - m.cpu0;
+  long hwm = bench::status_kb("VmHWM:");
   // Without VmHWM (no /proc), fall back to ru_maxrss, which then includes
   // the baseline.
   if (hwm < 0) {

@@ -87,42 +87,25 @@
 //
 // Build: the Makefile's bench rule (linked with libvtm.a, -lgmpxx -lgmp
 // -lmpfr). CGAL's headers make this file slow to compile (a minute or two).
+// The child-process measurement (bench_util.h) and the CGAL peer
+// (cgal_peer.h) are shared with the sweep (sweep.cpp).
 
-// CGAL as its users build it for speed: without its assertions.
-#ifndef NDEBUG
-#define NDEBUG
-#endif
+// CGAL first: cgal_peer.h turns CGAL's assertions off before its headers.
+#include "bench/cgal_peer.h"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Mesh_complex_3_in_triangulation_3.h>
-#include <CGAL/Mesh_criteria_3.h>
-#include <CGAL/Mesh_polyhedron_3.h>
-#include <CGAL/Mesh_triangulation_3.h>
-#include <CGAL/Polyhedral_mesh_domain_with_features_3.h>
-#include <CGAL/exude_mesh_3.h>
-#include <CGAL/make_mesh_3.h>
-#include <CGAL/odt_optimize_mesh_3.h>
-#include <CGAL/perturb_mesh_3.h>
-
-#include <sys/resource.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
+#include <cerrno>
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <functional>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
+#include "bench/bench_util.h"
 #include "vtm.h"
 #include "vtm/atomic_file.h"
 #include "vtm/mesher.h"
@@ -130,241 +113,9 @@
 
 namespace {
 
-using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Polyhedron = CGAL::Mesh_polyhedron_3<K>::type;
-using CgalDomain = CGAL::Polyhedral_mesh_domain_with_features_3<K>;
-using Tr = CGAL::Mesh_triangulation_3<CgalDomain, CGAL::Default, CGAL::Sequential_tag>::type;
-using C3t3 = CGAL::Mesh_complex_3_in_triangulation_3<Tr, CgalDomain::Corner_index,
-                                                     CgalDomain::Curve_index>;
-using Criteria = CGAL::Mesh_criteria_3<Tr>;
-using Clock = std::chrono::steady_clock;
+using namespace bench;
 
 constexpr double kFeatureAngle = 20.0;  // vtm's default, used for CGAL too
-constexpr int kOdtIterations = 100;
-
-// CGAL's criteria as multiples of the uniform size s (options --cgal-*).
-struct CgalParams {
-  double edge = 1.0;       // edge_size = edge * s
-  double distance = 0.1;   // facet_distance = distance * s
-  bool manifold = false;   // make_mesh_3(..., manifold())
-};
-CgalParams g_cgal;
-
-// --cgal-graded: on a graded model CGAL gets vtm's own sizing field (the
-// grid vtm::build_sizing makes for the same budget and K), scaled so that
-// its mean of mu^-3 over the inside nodes is 1: CGAL's sizes are then
-// s * mu(x) / mu_ref, and the size search tunes s as in the uniform case.
-// The field is built in each CGAL child before its clock starts (an input,
-// as a user's sizing function would be).
-bool g_cgal_graded = false;
-double g_grade_k = 0;     // the model's gradation (0: uniform, no field)
-size_t g_grade_n = 0;     // its budget
-const vtm::SizingGrid* g_field = nullptr;
-double g_field_ref = 1;
-
-void load_field(const std::string& path) {
-  if (!g_cgal_graded || !(g_grade_k > 0) || g_field) return;
-  vtm::Options o;
-  o.vertices = g_grade_n;
-  o.gradation = g_grade_k;
-  vtm::MeshInfo info;
-  const vtm::Domain d = vtm::prepare_domain(vtm::read_surface(path), o, info);
-  static const vtm::SizingGrid grid = vtm::build_sizing(d, o, g_grade_n, info);
-  double sum = 0, count = 0;
-  for (size_t i = 0; i < grid.mu.size(); ++i)
-    if (grid.inside[i]) {
-      sum += 1.0 / (double(grid.mu[i]) * grid.mu[i] * grid.mu[i]);
-      count += 1;
-    }
-  if (!(sum > 0)) throw std::runtime_error(path + ": empty sizing grid");
-  g_field_ref = std::cbrt(count / sum);
-  g_field = &grid;
-}
-
-// CGAL's sizing-field concept (MeshDomainField_3): factor * mu(p) / mu_ref.
-struct GradedSize {
-  double factor;
-  template <class Point, class Index>
-  double operator()(const Point& p, int, const Index&) const {
-    const double q[3] = {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
-    return factor * g_field->eval(q) / g_field_ref;
-  }
-};
-constexpr double kTuneTolerance = 0.015;   // |n - N| / N accepted by the search
-constexpr int kTunePasses = 8;
-
-// ---- measuring in a child process ---------------------------------------
-
-long status_kb(const char* key) {
-  FILE* f = std::fopen("/proc/self/status", "r");
-  if (!f) return -1;
-  char line[256];
-  long v = -1;
-  const size_t len = std::strlen(key);
-  while (std::fgets(line, sizeof line, f))
-    if (std::strncmp(line, key, len) == 0) {
-      v = std::atol(line + len);
-      break;
-    }
-  std::fclose(f);
-  return v;
-}
-
-void reset_peak() {
-  FILE* f = std::fopen("/proc/self/clear_refs", "w");
-  if (!f) return;
-  std::fputs("5", f);
-  std::fclose(f);
-}
-
-double cpu_now() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-// Everything a run sends back: plain data, written through a pipe.
-struct Run {
-  bool ok = false;
-  char error[512] = "";
-  // quality (vtm::quality_report on the mesh, with the input surface)
-  double vertices = 0, tets = 0;
-  double rr_min = 0, rr_mean = 0, dih_min = 0, dih_max = 0, slivers = 0;
-  double problems = 0;
-  char first_problem[256] = "";
-  double dist_mean = 0, dist_max = 0;
-  // measurement
-  double total = 0, cpu = 0, peak_mb = 0;
-  static constexpr int kMaxPhases = 12;
-  int num_phases = 0;
-  char phase_name[kMaxPhases][32] = {};
-  double phase_sec[kMaxPhases] = {};
-  // vtm
-  int iterations = 0;
-  double sec_delaunay = 0, sec_quadrature = 0, sec_update = 0, last_move = 0;
-  double crease_edges = 0, corners = 0, dropped = 0;
-  // CGAL
-  double size = 0;
-  char codes[128] = "";  // the optimisers' return codes
-
-  void add_phase(const char* name, double s) {
-    if (num_phases >= kMaxPhases) return;
-    std::snprintf(phase_name[num_phases], sizeof phase_name[0], "%s", name);
-    phase_sec[num_phases++] = s;
-  }
-  double phase(const char* name) const {
-    for (int i = 0; i < num_phases; ++i)
-      if (std::strcmp(phase_name[i], name) == 0) return phase_sec[i];
-    return 0;
-  }
-};
-
-struct Marker {
-  long baseline_kb = 0;
-  double cpu0 = 0;
-  Clock::time_point t0;
-};
-
-Marker start() {
-  reset_peak();
-  Marker m;
-  m.baseline_kb = std::max(0L, status_kb("VmRSS:"));
-  m.cpu0 = cpu_now();
-  m.t0 = Clock::now();
-  return m;
-}
-
-void stop(const Marker& m, Run& r) {
-  r.total = since(m.t0);
-  r.cpu = cpu_now() - m.cpu0;
-  long hwm = status_kb("VmHWM:");
-  if (hwm < 0) {  // no /proc: ru_maxrss, baseline included
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    hwm = ru.ru_maxrss;
-  }
-  r.peak_mb = double(hwm - m.baseline_kb) / 1024.0;
-}
-
-// Runs f(Run&) in a forked child; a throw or a crash gives ok = false with
-// the reason.
-template <class F>
-Run in_child(F&& f) {
-  Run r;
-  int fd[2];
-  if (pipe(fd) != 0) {
-    std::snprintf(r.error, sizeof r.error, "pipe: %s", std::strerror(errno));
-    return r;
-  }
-  std::fflush(stdout);
-  std::fflush(stderr);
-  const pid_t pid = fork();
-  if (pid < 0) {
-    std::snprintf(r.error, sizeof r.error, "fork: %s", std::strerror(errno));
-    close(fd[0]);
-    close(fd[1]);
-    return r;
-  }
-  if (pid == 0) {
-    close(fd[0]);
-    Run c;
-    try {
-      f(c);
-      c.ok = true;
-    } catch (const std::exception& e) {
-      std::snprintf(c.error, sizeof c.error, "%s", e.what());
-      c.ok = false;
-    }
-    const char* p = reinterpret_cast<const char*>(&c);
-    size_t left = sizeof c;
-    while (left > 0) {
-      const ssize_t w = write(fd[1], p, left);
-      if (w <= 0) break;
-      p += w;
-      left -= size_t(w);
-    }
-    _exit(0);
-  }
-  close(fd[1]);
-  char* p = reinterpret_cast<char*>(&r);
-  size_t got = 0;
-  while (got < sizeof r) {
-    const ssize_t n = read(fd[0], p + got, sizeof r - got);
-    if (n <= 0) break;
-    got += size_t(n);
-  }
-  close(fd[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (got != sizeof r) {
-    r = Run();
-    if (WIFSIGNALED(status))
-      std::snprintf(r.error, sizeof r.error, "the child died of signal %d (%s)", WTERMSIG(status),
-                    strsignal(WTERMSIG(status)));
-    else
-      std::snprintf(r.error, sizeof r.error, "the child exited with status %d without a result",
-                    WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-  }
-  return r;
-}
-
-void fill_quality(const vtm::TetMesh& mesh, const vtm::Surface& input, Run& r) {
-  const vtm::QualityReport q = vtm::quality_report(mesh, &input);
-  r.vertices = double(q.vertices);
-  r.tets = double(q.tets);
-  r.rr_min = q.radius_ratio_min;
-  r.rr_mean = q.radius_ratio_mean;
-  r.dih_min = q.dihedral_min;
-  r.dih_max = q.dihedral_max;
-  r.slivers = double(q.slivers);
-  r.problems = double(q.problems.size());
-  if (!q.problems.empty())
-    std::snprintf(r.first_problem, sizeof r.first_problem, "%s", q.problems[0].c_str());
-  r.dist_mean = q.has_surface_distance ? q.distance_mean_percent : -1;
-  r.dist_max = q.has_surface_distance ? q.distance_max_percent : -1;
-}
 
 // ---- vtm -------------------------------------------------------------------
 
@@ -399,221 +150,7 @@ void run_vtm(const std::string& path, size_t n, double gradation, bool quality, 
   }
 }
 
-// ---- CGAL ------------------------------------------------------------------
-
-struct PtrHash {
-  size_t operator()(const void* p) const { return std::hash<const void*>()(p); }
-};
-
-// The cells in the complex as a vtm::TetMesh: vertices renumbered in order
-// of first use, tets positively oriented.
-vtm::TetMesh to_tetmesh(const C3t3& c3t3) {
-  vtm::TetMesh out;
-  std::unordered_map<const void*, uint32_t, PtrHash> id;
-  const Tr& tr = c3t3.triangulation();
-  auto point = tr.geom_traits().construct_point_3_object();
-  for (auto c = c3t3.cells_in_complex_begin(); c != c3t3.cells_in_complex_end(); ++c) {
-    uint32_t t[4];
-    for (int i = 0; i < 4; ++i) {
-      const auto v = c->vertex(i);
-      auto it = id.find(&*v);
-      if (it == id.end()) {
-        it = id.emplace(&*v, uint32_t(out.points.size() / 3)).first;
-        const K::Point_3 p = point(v->point());
-        out.points.push_back(p.x());
-        out.points.push_back(p.y());
-        out.points.push_back(p.z());
-      }
-      t[i] = it->second;
-    }
-    const double* P = out.points.data();
-    if (vtm::tet_volume(P + 3 * t[0], P + 3 * t[1], P + 3 * t[2], P + 3 * t[3]) < 0)
-      std::swap(t[0], t[1]);
-    out.tets.insert(out.tets.end(), t, t + 4);
-  }
-  return out;
-}
-
-size_t complex_vertex_count(const C3t3& c3t3) {
-  std::unordered_map<const void*, char, PtrHash> seen;
-  for (auto c = c3t3.cells_in_complex_begin(); c != c3t3.cells_in_complex_end(); ++c)
-    for (int i = 0; i < 4; ++i) seen.emplace(&*c->vertex(i), 0);
-  return seen.size();
-}
-
-Polyhedron read_polyhedron(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  Polyhedron poly;
-  in >> poly;
-  if (in.fail() || poly.empty()) throw std::runtime_error(path + ": CGAL cannot read it as OFF");
-  if (!CGAL::is_triangle_mesh(poly)) throw std::runtime_error(path + ": not a triangle mesh");
-  return poly;
-}
-
-Criteria criteria(double s) {
-  namespace P = CGAL::parameters;
-  if (g_field)
-    return Criteria(P::edge_size = GradedSize{g_cgal.edge * s}, P::facet_angle = 25,
-                    P::facet_size = GradedSize{s}, P::facet_distance = GradedSize{g_cgal.distance * s},
-                    P::cell_radius_edge_ratio = 3, P::cell_size = GradedSize{s});
-  return Criteria(P::edge_size = g_cgal.edge * s, P::facet_angle = 25, P::facet_size = s,
-                  P::facet_distance = g_cgal.distance * s, P::cell_radius_edge_ratio = 3,
-                  P::cell_size = s);
-}
-
-// The refinement, without the optimisers.
-C3t3 refine(const CgalDomain& domain, double s) {
-  namespace P = CGAL::parameters;
-  if (g_cgal.manifold)
-    return CGAL::make_mesh_3<C3t3>(domain, criteria(s), P::no_perturb(), P::no_exude(), P::manifold());
-  return CGAL::make_mesh_3<C3t3>(domain, criteria(s), P::no_perturb(), P::no_exude());
-}
-
-const char* code_name(CGAL::Mesh_optimization_return_code c) {
-  switch (c) {
-    case CGAL::BOUND_REACHED: return "bound";
-    case CGAL::TIME_LIMIT_REACHED: return "time limit";
-    case CGAL::CANT_IMPROVE_ANYMORE: return "can't improve";
-    case CGAL::CONVERGENCE_REACHED: return "converged";
-    case CGAL::MAX_ITERATION_NUMBER_REACHED: return "max iterations";
-    case CGAL::ALL_VERTICES_FROZEN: return "all frozen";
-    default: return "error";
-  }
-}
-
-// The refinement alone at size s: the vertex count of the complex.
-void cgal_count(const std::string& path, bool features, double s, Run& r) {
-  load_field(path);
-  Polyhedron poly = read_polyhedron(path);
-  CgalDomain domain(poly);
-  if (features) domain.detect_features(kFeatureAngle);
-  const Clock::time_point t0 = Clock::now();
-  C3t3 c3t3 = refine(domain, s);
-  r.total = since(t0);
-  r.size = s;
-  r.vertices = double(complex_vertex_count(c3t3));
-}
-
-void run_cgal(const std::string& path, bool features, double s, Run& r) {
-  namespace P = CGAL::parameters;
-  r.size = s;
-  load_field(path);
-  const Marker m = start();
-  Clock::time_point t = Clock::now();
-  Polyhedron poly = read_polyhedron(path);
-  r.add_phase("read", since(t));
-  t = Clock::now();
-  CgalDomain domain(poly);
-  if (features) domain.detect_features(kFeatureAngle);
-  r.add_phase(features ? "domain+features" : "domain", since(t));
-  t = Clock::now();
-  C3t3 c3t3 = refine(domain, s);
-  r.add_phase("make_mesh_3", since(t));
-  t = Clock::now();
-  const auto odt = CGAL::odt_optimize_mesh_3(c3t3, domain, P::max_iteration_number = kOdtIterations);
-  r.add_phase("odt", since(t));
-  t = Clock::now();
-  const auto perturb = CGAL::perturb_mesh_3(c3t3, domain);
-  r.add_phase("perturb", since(t));
-  t = Clock::now();
-  const auto exude = CGAL::exude_mesh_3(c3t3);
-  r.add_phase("exude", since(t));
-  stop(m, r);
-  std::snprintf(r.codes, sizeof r.codes, "odt: %s, perturb: %s, exude: %s", code_name(odt),
-                code_name(perturb), code_name(exude));
-  const vtm::TetMesh mesh = to_tetmesh(c3t3);
-  const vtm::Surface surface = vtm::read_surface(path);
-  fill_quality(mesh, surface, r);
-}
-
-struct Tuned {
-  bool ok = false;
-  std::string error;
-  double size = 0;
-  std::vector<std::pair<double, double>> passes;  // (s, vertices), in order
-  double seconds = 0;
-};
-
-// Secant search on log n = a - p log s for n = N, each pass a child.
-Tuned tune_cgal(const std::string& path, bool features, size_t n, double volume) {
-  Tuned out;
-  const Clock::time_point t0 = Clock::now();
-  // First guess: a face-centred cubic packing of edge L has sqrt(2)/L^3
-  // vertices per volume; CGAL's sizes bound circumradii, and its meshes
-  // came out (torus, 1000 vertices) at s of about 0.86 L.
-  double s = 0.86 * std::cbrt(std::sqrt(2.0) * volume / double(n));
-  double best_err = 1e300;
-  for (int pass = 0; pass < kTunePasses; ++pass) {
-    Run r = in_child([&](Run& c) { cgal_count(path, features, s, c); });
-    if (!r.ok) {
-      out.error = r.error;
-      return out;
-    }
-    out.passes.emplace_back(s, r.vertices);
-    const double err = std::fabs(r.vertices - double(n)) / double(n);
-    if (err < best_err) {
-      best_err = err;
-      out.size = s;
-    }
-    if (err <= kTuneTolerance) break;
-    double p = 3;
-    const size_t k = out.passes.size();
-    if (k >= 2) {
-      const auto& a = out.passes[k - 2];
-      const auto& b = out.passes[k - 1];
-      if (a.first != b.first && a.second > 0 && b.second > 0) {
-        const double est = -std::log(b.second / a.second) / std::log(b.first / a.first);
-        if (std::isfinite(est)) p = std::min(4.0, std::max(1.5, est));
-      }
-    }
-    s *= std::pow(std::max(r.vertices, 1.0) / double(n), 1.0 / p);
-  }
-  out.ok = true;
-  out.seconds = since(t0);
-  return out;
-}
-
-// ---- statistics and printing ------------------------------------------------
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t k = v.size();
-  return k % 2 ? v[k / 2] : 0.5 * (v[k / 2 - 1] + v[k / 2]);
-}
-
-// The first successful run with its times and memory replaced by the
-// medians over all the successful runs; the first failure if none succeeded.
-Run combine(const std::vector<Run>& runs) {
-  std::vector<const Run*> ok;
-  for (const Run& r : runs)
-    if (r.ok) ok.push_back(&r);
-  if (ok.empty()) return runs.empty() ? Run() : runs[0];
-  Run out = *ok[0];
-  auto med = [&](auto get) {
-    std::vector<double> v;
-    for (const Run* r : ok) v.push_back(get(*r));
-    return median(v);
-  };
-  out.total = med([](const Run& r) { return r.total; });
-  out.cpu = med([](const Run& r) { return r.cpu; });
-  out.peak_mb = med([](const Run& r) { return r.peak_mb; });
-  out.sec_delaunay = med([](const Run& r) { return r.sec_delaunay; });
-  out.sec_quadrature = med([](const Run& r) { return r.sec_quadrature; });
-  out.sec_update = med([](const Run& r) { return r.sec_update; });
-  for (int i = 0; i < out.num_phases; ++i) {
-    const std::string name = out.phase_name[i];
-    out.phase_sec[i] = med([&](const Run& r) { return r.phase(name.c_str()); });
-  }
-  return out;
-}
-
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+// ---- printing ---------------------------------------------------------------
 
 void row(const char* label, const std::string& a, const std::string& b) {
   std::printf("  %-34s %14s %14s\n", label, a.c_str(), b.c_str());
@@ -633,24 +170,6 @@ struct Summary {
   bool has_vtm = false, has_cgal = false;
   Run vtm, cgal;
 };
-
-double surface_volume(const vtm::Surface& s) {
-  double v = 0;
-  const double* P = s.points.data();
-  for (size_t t = 0; t < s.num_triangles(); ++t) {
-    const double* a = P + 3 * s.triangles[3 * t];
-    const double* b = P + 3 * s.triangles[3 * t + 1];
-    const double* c = P + 3 * s.triangles[3 * t + 2];
-    v += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-         a[2] * (b[0] * c[1] - b[1] * c[0]);
-  }
-  return std::fabs(v) / 6.0;
-}
-
-bool file_exists(const std::string& p) {
-  struct stat st;
-  return stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-}
 
 void print_model(const Model& m, const Summary& s, const Tuned* tuned, bool no_cgal) {
   const Run& v = s.vtm;
@@ -989,11 +508,12 @@ int main(int argc, char** argv) {
       }
       g_grade_k = m.gradation;
       g_grade_n = m.n;
-      if (volume > 0) tuned = tune_cgal(m.path, m.cgal_features, m.n, volume);
+      const double angle = m.cgal_features ? kFeatureAngle : 0.0;
+      if (volume > 0) tuned = tune_cgal(m.path, angle, m.n, volume);
       if (tuned.ok) {
         runs.clear();
         for (int k = 0; k < repeat; ++k)
-          runs.push_back(in_child([&](Run& r) { run_cgal(m.path, m.cgal_features, tuned.size, r); }));
+          runs.push_back(in_child([&](Run& r) { run_cgal(m.path, angle, tuned.size, r); }));
         s.cgal = combine(runs);
         s.has_cgal = true;
         failed |= !s.cgal.ok;
