@@ -30,6 +30,8 @@
 #include "vtm/sliver.cpp"
 #include "vtm/extract.cpp"
 #include "vtm/improve.cpp"
+#include "vtm/volume_fit.cpp"
+#include "vtm/worst_tets.cpp"
 #include "vtm/mesher.cpp"
 // Outputs: quality figures and mesh files.
 #include "vtm/quality.cpp"

@@ -103,7 +103,11 @@ struct Options {
   // faster away from the boundary.
   double gradation = 1.0;
   // Sharp creases: edges whose faces' normals differ by more than this angle
-  // (degrees) are fitted as creases; 0 turns feature detection off.
+  // (degrees), both between the edge's two triangles and between the mean
+  // normals of the surface on either side over about one target edge (so
+  // that scan noise and the facets of a coarsely tessellated curved surface
+  // are not taken for creases), are fitted as creases; 0 turns feature
+  // detection off.
   double feature_angle = 20.0;
   // Optimisation: at most this many Delaunay / relocation iterations; stop
   // earlier when no vertex moves more than tolerance times the local target
@@ -172,8 +176,12 @@ struct Options {
   // smooth the vertices (interior ones freely, surface ones on the input
   // surface; crease and corner vertices stay). Each change raises the mean
   // radius ratio and lowers no local minimum (bunny00 49K, K = 1: mean
-  // radius ratio 0.882 -> 0.894, worst tet 0.009 -> 0.45). false keeps the
-  // Delaunay mesh.
+  // radius ratio 0.882 -> 0.894, worst tet 0.009 -> 0.45). Then the
+  // boundary's volume is fitted (surface vertices moved off the surface by
+  // the chord gap of their triangles, so that a curved domain keeps its
+  // volume) and the quality floor repairs the tets still below radius ratio
+  // 0.25 or dihedral angle 12 degrees (README, "How it works"). false keeps
+  // the Delaunay mesh.
   bool improvement = true;
   // Threads for the parallel passes: 0 = the hardware's (at most 8). The
   // mesh does not depend on it, bit for bit.
@@ -204,6 +212,11 @@ struct Progress {
 struct MeshInfo {
   std::vector<std::string> repairs;       // what was fixed in the input
   size_t crease_edges = 0, corners = 0;
+  // Edges sharp between their two triangles (crease_edges of them are kept:
+  // the others are not sharp at the mesh's scale, or short and isolated),
+  // and that scale (the target edge length they were judged at).
+  size_t crease_candidates = 0;
+  double feature_scale = 0;
   size_t surface_samples = 0, crease_samples = 0;
   double lfs_min = 0, lfs_median = 0, lfs_max = 0;  // 0 when uniform (K = 0: not needed)
   int grid[3] = {0, 0, 0};                // sizing grid nodes
@@ -220,10 +233,23 @@ struct MeshInfo {
   size_t captures_refused = 0;            // interior vertices kept interior by capture_area, summed over iterations
   size_t late_captures = 0;               // interior vertices turned boundary in the final stage after balancing
   size_t vertex_updates = 0, sample_walks = 0;  // work done, summed over iterations
-  size_t dropped_vertices = 0;            // unused after extraction
+  size_t dropped_vertices = 0;            // unused after extraction (or peeled off by the quality floor)
+  size_t refilled_vertices = 0;           // put back inside for the budget, at refinement sites
+  size_t islands_dropped = 0;             // tiny pieces cut off thin parts, dropped by the extraction
   size_t slivers_before = 0, slivers_after = 0, sliver_moves = 0;  // sliver removal
   size_t improve_flips = 0, improve_moves = 0;  // mesh improvement: edge removals, vertex moves
+  // The quality floor after the improvement: tets below radius ratio 0.25
+  // or dihedral angle 12 degrees before and after it, boundary slivers
+  // peeled off and vertex moves of their worst-tet smoothing.
+  size_t volume_moves = 0;  // surface vertices moved off the surface by the chord gap (volume fit)
+  // Crease and corner vertices of bad tets that gave up their feature.
+  size_t bad_tets_before = 0, bad_tets_after = 0, peeled_tets = 0, floor_moves = 0, features_released = 0;
   std::vector<std::pair<std::string, double>> seconds;  // per phase, in order
+  // What the user should know about the result (the CLI prints them as
+  // "warning: ..."): a volume more than 2% off the input's enclosed volume,
+  // or connected pieces lost or split, with the budget that would mesh the
+  // thin parts responsible.
+  std::vector<std::string> warnings;
 };
 
 // Meshes the domain bounded by a closed surface.

@@ -19,6 +19,21 @@
 
 namespace vtm_test {
 
+// A sphere of radius 1 (20 * 4^levels triangles) whose vertices are moved
+// radially by up to +-amplitude/2 of the radius, deterministically from
+// seed: scan-like noise, with hundreds of edges sharper than 20 degrees
+// between their two triangles at levels 4 and amplitude 0.02.
+inline vtm::Surface jittered_sphere(uint64_t seed, int levels = 4, double amplitude = 0.02) {
+  vtm::Surface s = vtm::make_sphere(1.0, levels);
+  uint64_t state = seed;
+  for (size_t v = 0; v < s.num_vertices(); ++v) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    const double u = double(state >> 11) / 9007199254740992.0 - 0.5;
+    for (int k = 0; k < 3; ++k) s.points[3 * v + size_t(k)] *= 1 + amplitude * u;
+  }
+  return s;
+}
+
 // The cube [lo, lo + side]^3 split into 6 positively oriented tets around
 // the diagonal from corner 0 to corner 6; no triangles, no refs.
 inline vtm::TetMesh cube_mesh(double lo = 0.0, double side = 1.0) {

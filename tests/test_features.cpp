@@ -7,7 +7,10 @@
 #include <utility>
 
 #include "vtm.h"
+#include "mesh_fixtures.h"
 #include "vtm/features.h"
+#include "vtm/mesher.h"
+#include "vtm/surface_check.h"
 
 namespace {
 
@@ -203,5 +206,114 @@ TEST_CASE("short isolated creases (scan noise) are dropped, real ones kept") {
       CHECK(raw == 876);
       CHECK(filtered == raw);
     }
+  }
+}
+
+namespace {
+
+// The unit cube (25 x 25 squares a face) with its edges bevelled: the
+// vertices on the cube's edges pulled 0.01 inwards, so that each edge
+// becomes a fold of about 62 degrees between two strips tilted 14 degrees.
+vtm::Surface bevelled_box() {
+  const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+  vtm::Surface b = vtm::make_box(lo, hi, 25);
+  for (size_t v = 0; v < b.num_vertices(); ++v) {
+    double* p = &b.points[3 * v];
+    int extreme = 0;
+    for (int k = 0; k < 3; ++k) extreme += p[k] == 0 || p[k] == 1;
+    if (extreme >= 2)
+      for (int k = 0; k < 3; ++k) p[k] = p[k] == 0 ? 0.01 : p[k] == 1 ? 0.99 : p[k];
+  }
+  return b;
+}
+
+vtm::FeatureOptions at_scale(const vtm::Surface& s, size_t vertices) {
+  vtm::Surface copy = s;
+  const vtm::SurfaceReport r = vtm::check_surface(copy);
+  vtm::Options o;
+  o.vertices = vertices;
+  vtm::FeatureOptions f;
+  f.scale = vtm::feature_scale(r, o);
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("features at the mesh's scale: scan noise is no crease") {
+  const vtm::Surface s = vtm_test::jittered_sphere(12345);
+  const vtm::Features raw = vtm::detect_features(s, 20.0, 0.0);
+  CHECK(raw.num_edges() > 100);
+  for (size_t n : {500, 5000, 50000}) {
+    CAPTURE(n);
+    const vtm::Features f = vtm::detect_features(s, at_scale(s, n));
+    CHECK(f.candidate_edges == raw.num_edges());
+    CHECK(f.num_edges() == 0);
+    CHECK(f.corners.empty());
+  }
+  // The mesher judges at its own budget's scale.
+  vtm::Options o;
+  o.vertices = 600;
+  o.iterations = 2;
+  o.improvement = false;
+  vtm::MeshInfo info;
+  vtm::mesh(s, o, &info);
+  CHECK(info.crease_edges == 0);
+  CHECK(info.crease_candidates == raw.num_edges());
+  CHECK(info.feature_scale > 0);
+}
+
+TEST_CASE("features at the mesh's scale: a coarse icosphere is smooth") {
+  for (int levels : {0, 1}) {
+    CAPTURE(levels);
+    const vtm::Surface s = vtm::make_sphere(1.0, levels);
+    CHECK(vtm::detect_features(s, 20.0, 0.0).num_edges() > 0);  // 42 and 23 degrees between faces
+    for (size_t n : {200, 5000}) {
+      CAPTURE(n);
+      CHECK(vtm::detect_features(s, at_scale(s, n)).num_edges() == 0);
+    }
+  }
+}
+
+TEST_CASE("features at the mesh's scale: machined creases stay") {
+  // A cube's edges, at any budget.
+  const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+  for (int n : {1, 8}) {
+    const vtm::Surface cube = vtm::make_box(lo, hi, n);
+    for (size_t budget : {100, 5000, 100000}) {
+      CAPTURE(n);
+      CAPTURE(budget);
+      const vtm::Features f = vtm::detect_features(cube, at_scale(cube, budget));
+      CHECK(f.num_edges() == size_t(12 * n));
+      CHECK(f.corners.size() == 8);
+    }
+  }
+  // A bevelled cube keeps the folds of its edges (the 14-degree strips
+  // beside them are no candidates). Known limit: the first fold edge at a
+  // corner may be lost, its patch taking in the third face's bevel.
+  const vtm::Surface b = bevelled_box();
+  const vtm::Features raw = vtm::detect_features(b, 45.0, 0.0);
+  REQUIRE(raw.num_edges() >= 12 * 23);
+  for (size_t budget : {1000, 5000, 20000}) {
+    CAPTURE(budget);
+    const vtm::Features f = vtm::detect_features(b, at_scale(b, budget));
+    std::set<std::pair<uint32_t, uint32_t>> kept;
+    for (size_t i = 0; i < f.num_edges(); ++i) kept.insert({f.edges[2 * i], f.edges[2 * i + 1]});
+    size_t missing = 0, missing_inner = 0;
+    for (size_t i = 0; i < raw.num_edges(); ++i) {
+      if (kept.count({raw.edges[2 * i], raw.edges[2 * i + 1]})) continue;
+      ++missing;
+      // Away from the corners: both ends more than 0.05 from every corner.
+      bool inner = true;
+      for (uint32_t v : {raw.edges[2 * i], raw.edges[2 * i + 1]}) {
+        const double* p = &b.points[3 * size_t(v)];
+        int near = 0;
+        for (int k = 0; k < 3; ++k) near += p[k] < 0.05 || p[k] > 0.95;
+        if (near == 3) inner = false;
+      }
+      missing_inner += inner;
+    }
+    CHECK(missing_inner == 0);
+    CHECK(missing <= 24);  // at most the first edge at each end of each of the 12 folds
+    check_polylines(f);
   }
 }

@@ -253,8 +253,59 @@ int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, c
   return tree.closest(center, threshold * threshold * r * r).distance < threshold * r ? 2 : 0;
 }
 
+// Islands: pieces of kept tets (joined through facets) beyond the input's
+// count of components, each with fewer than kIslandShare of the kept tets,
+// smallest first (ties by first tet). They are bits of parts thinner than
+// the tets, cut off from their part; the boundary repair leaves the pieces
+// vertex-disjoint, so dropping one keeps the boundary a closed 2-manifold.
+size_t drop_islands(const Delaunay& dt, std::vector<uint8_t>& keep, size_t components) {
+  const uint32_t slots = uint32_t(keep.size());
+  std::vector<uint32_t> piece(slots, vtm_delaunay::kNone);
+  std::vector<std::pair<size_t, uint32_t>> sizes;  // (tets, first tet) per piece
+  std::vector<uint32_t> stack;
+  size_t kept = 0;
+  for (uint32_t t = 0; t < slots; ++t) {
+    if (!keep[t] || piece[t] != vtm_delaunay::kNone) continue;
+    const uint32_t id = uint32_t(sizes.size());
+    size_t count = 0;
+    piece[t] = id;
+    stack.assign(1, t);
+    while (!stack.empty()) {
+      const uint32_t u = stack.back();
+      stack.pop_back();
+      ++count;
+      for (int f = 0; f < 4; ++f) {
+        const uint32_t w = dt.tet_neighbor(u, f);
+        if (w < slots && keep[w] && piece[w] == vtm_delaunay::kNone) {
+          piece[w] = id;
+          stack.push_back(w);
+        }
+      }
+    }
+    sizes.emplace_back(count, t);
+    kept += count;
+  }
+  if (sizes.size() <= components) return 0;
+  std::vector<uint32_t> order(sizes.size());
+  for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return sizes[a] < sizes[b]; });
+  std::vector<uint8_t> drop(sizes.size(), 0);
+  size_t dropped = 0, left = sizes.size();
+  for (uint32_t i : order) {
+    if (left <= components || double(sizes[i].first) >= kIslandShare * double(kept)) break;
+    drop[i] = 1;
+    ++dropped;
+    --left;
+  }
+  if (dropped == 0) return 0;
+  for (uint32_t t = 0; t < slots; ++t)
+    if (keep[t] && drop[piece[t]]) keep[t] = 0;
+  return dropped;
+}
+
 TetMesh extract_mesh(const Delaunay& dt, const std::vector<double>& points, const AabbTree& tree,
-                     double threshold, ExtractStats* stats_out, std::vector<uint32_t>* source, int threads) {
+                     double threshold, ExtractStats* stats_out, std::vector<uint32_t>* source, int threads,
+                     size_t components) {
   ExtractStats stats;
   const uint32_t slots = uint32_t(dt.num_tet_slots());
   // The keep rule per tet, in parallel (each tet writes its own byte).
@@ -276,6 +327,7 @@ TetMesh extract_mesh(const Delaunay& dt, const std::vector<double>& points, cons
   ManifoldRepair(dt, keep, stats).run();
   stats.peeled = peel_boundary_slivers(dt, points, keep, kPeelRadiusRatio);
   if (stats.peeled) ManifoldRepair(dt, keep, stats).run();
+  if (components > 0) stats.islands_dropped = drop_islands(dt, keep, components);
 
   TetMesh mesh;
   if (source) source->clear();

@@ -18,6 +18,7 @@ struct ExtractStats {
   size_t manifold_added = 0;  // tets added to repair the boundary
   size_t manifold_removed = 0;
   size_t peeled = 0;           // flat boundary tets peeled off
+  size_t islands_dropped = 0;  // small pieces beyond the input's components
   size_t unused_vertices = 0;  // dropped from the output
 };
 
@@ -46,8 +47,12 @@ int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, c
 //          If source is given, it receives per output vertex its index in
 //          points. The keep rule runs on up to `threads` threads (0: the
 //          hardware's); the result does not depend on it.
+//          With components > 0 (the input's), pieces of tets beyond that
+//          count, each under kIslandShare of the tets (bits of thin parts cut
+//          off from their part), are dropped, smallest first.
+constexpr double kIslandShare = 0.005;
 TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
                      const AabbTree& tree, double threshold = kKeepDistance, ExtractStats* stats = nullptr,
-                     std::vector<uint32_t>* source = nullptr, int threads = 1);
+                     std::vector<uint32_t>* source = nullptr, int threads = 1, size_t components = 0);
 
 }  // namespace vtm

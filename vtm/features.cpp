@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "parallel.h"
+
 namespace vtm {
 
 EdgeAdjacency edge_adjacency(const Surface& s) {
@@ -39,12 +41,12 @@ EdgeAdjacency edge_adjacency(const Surface& s) {
 
 namespace {
 
-// detect_features without the noise filter; crease edges listed in
-// `dropped` (pairs a < b, sorted) are left out.
-Features detect_creases(const Surface& s, double angle_degrees, const std::vector<std::pair<uint32_t, uint32_t>>& dropped) {
+// detect_features without the filters; crease edges listed in `dropped`
+// (pairs a < b, sorted) are left out.
+Features detect_creases(const Surface& s, const EdgeAdjacency& adj, double angle_degrees,
+                        const std::vector<std::pair<uint32_t, uint32_t>>& dropped) {
   Features out;
   if (!(angle_degrees > 0)) return out;
-  const EdgeAdjacency adj = edge_adjacency(s);
 
   const size_t nt = s.num_triangles();
   std::vector<double> normal(3 * nt);
@@ -138,12 +140,205 @@ Features detect_creases(const Surface& s, double angle_degrees, const std::vecto
   return out;
 }
 
+// Length of the polyline p of f.
+double polyline_length(const Surface& s, const Features& f, size_t p) {
+  double length = 0;
+  for (size_t i = f.polyline_offsets[p]; i + 1 < f.polyline_offsets[p + 1]; ++i) {
+    const double* a = &s.points[3 * size_t(f.polyline_vertices[i])];
+    const double* b = &s.points[3 * size_t(f.polyline_vertices[i + 1])];
+    length += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+  }
+  return length;
+}
+
 }  // namespace
 
+namespace features_detail {
+
+ScaleAngles crease_at_scale(const Surface& s, const EdgeAdjacency& adj, const FaceFrames& frames, uint32_t e,
+                            double radius, std::vector<uint32_t>& stamp, uint32_t mark,
+                            std::vector<uint32_t>& queue) {
+  ScaleAngles out;
+  const uint32_t f1 = adj.edge_faces[2 * e], f2 = adj.edge_faces[2 * e + 1];
+  const uint32_t a = adj.edges[2 * e], b = adj.edges[2 * e + 1];
+  const double* pa = &s.points[3 * size_t(a)];
+  const double* pb = &s.points[3 * size_t(b)];
+  const double m[3] = {0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1]), 0.5 * (pa[2] + pb[2])};
+  double d[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+  const double dl = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  if (!(dl > 0)) return out;
+  for (double& x : d) x /= dl;
+  // The direction into each face, perpendicular to the edge: faces lie on
+  // the side of the bisecting plane (normal s1 - s2) of their own triangle.
+  auto into = [&](uint32_t f, double* dir) {
+    const double* c = &frames.centroid[3 * size_t(f)];
+    double v[3] = {c[0] - m[0], c[1] - m[1], c[2] - m[2]};
+    const double t = v[0] * d[0] + v[1] * d[1] + v[2] * d[2];
+    for (int k = 0; k < 3; ++k) v[k] -= t * d[k];
+    const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (int k = 0; k < 3; ++k) dir[k] = l > 0 ? v[k] / l : 0.0;
+  };
+  double s1[3], s2[3];
+  into(f1, s1);
+  into(f2, s2);
+  double split[3] = {s1[0] - s2[0], s1[1] - s2[1], s1[2] - s2[2]};
+  if (split[0] * split[0] + split[1] * split[1] + split[2] * split[2] < 1e-12)
+    for (int k = 0; k < 3; ++k) split[k] = s1[k];
+
+  // The patch: faces reachable from f1 and f2 through faces with a corner
+  // within `radius` of the edge's midpoint (at least 3/4 of the edge's own
+  // length, so that a coarse input still has neighbours to compare), never
+  // across e itself nor across a hard crease (a fold no tessellation of a
+  // smooth surface or noise makes at the mesh's scale).
+  const double reach = std::max(radius, 0.75 * dl);
+  const double r2 = reach * reach;
+  auto within = [&](uint32_t f) {
+    for (int k = 0; k < 3; ++k) {
+      const double* p = &s.points[3 * size_t(s.triangles[3 * size_t(f) + size_t(k)])];
+      const double q[3] = {p[0] - m[0], p[1] - m[1], p[2] - m[2]};
+      if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] < r2) return true;
+    }
+    return false;
+  };
+  queue.clear();
+  queue.push_back(f1);
+  queue.push_back(f2);
+  stamp[f1] = stamp[f2] = mark;
+  for (size_t i = 0; i < queue.size() && queue.size() < kMaxPatchFaces; ++i) {
+    const uint32_t f = queue[i];
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t g_e = adj.face_edges[3 * size_t(f) + size_t(k)];
+      if (g_e == e || !adj.manifold[g_e] || frames.edge_angle[g_e] > kHardAngle) continue;
+      const uint32_t g = adj.edge_faces[2 * g_e] == f ? adj.edge_faces[2 * g_e + 1] : adj.edge_faces[2 * g_e];
+      if (stamp[g] == mark || !within(g)) continue;
+      stamp[g] = mark;
+      queue.push_back(g);
+    }
+  }
+  // Mean normals of the two sides, weighted by area (capped at radius^2 so
+  // that one large face does not outweigh the patch).
+  double n[2][3] = {{0, 0, 0}, {0, 0, 0}}, wsum[2] = {0, 0};
+  std::vector<uint8_t> side_of(queue.size());
+  for (size_t i = 0; i < queue.size(); ++i) {
+    const uint32_t f = queue[i];
+    const double* c = &frames.centroid[3 * size_t(f)];
+    const double t = (c[0] - m[0]) * split[0] + (c[1] - m[1]) * split[1] + (c[2] - m[2]) * split[2];
+    const int side = f == f1 ? 0 : f == f2 ? 1 : (t >= 0 ? 0 : 1);
+    side_of[i] = uint8_t(side);
+    const double w = std::min(frames.area[f], r2);
+    for (int k = 0; k < 3; ++k) n[side][k] += w * frames.normal[3 * size_t(f) + size_t(k)];
+    wsum[side] += w;
+  }
+  auto angle = [](const double* u, const double* v) {
+    const double c[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    return std::atan2(std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), u[0] * v[0] + u[1] * v[1] + u[2] * v[2]);
+  };
+  out.jump = angle(n[0], n[1]);
+  // The spread of each side: the mean angle of its faces' normals to the
+  // side's mean normal, the bending the surface has anyway at this scale.
+  // (A weighted median ignores the faces of a third surface near a corner
+  // better, but lets more noise through on scans: the sweep's organic
+  // models kept up to twice as many crease edges.)
+  double spread[2] = {0, 0};
+  for (size_t i = 0; i < queue.size(); ++i) {
+    const uint32_t f = queue[i];
+    const int side = side_of[i];
+    spread[side] += std::min(frames.area[f], r2) * angle(&frames.normal[3 * size_t(f)], n[side]);
+  }
+  for (int k = 0; k < 2; ++k) spread[k] = wsum[k] > 0 ? spread[k] / wsum[k] : 0.0;
+  out.spread = std::max(spread[0], spread[1]);
+  out.faces = queue.size();
+  return out;
+}
+
+FaceFrames face_frames(const Surface& s, const EdgeAdjacency& adj) {
+  const size_t nt = s.num_triangles();
+  FaceFrames fr;
+  fr.normal.resize(3 * nt);
+  fr.centroid.resize(3 * nt);
+  fr.area.resize(nt);
+  for (size_t f = 0; f < nt; ++f) {
+    const double* a = &s.points[3 * size_t(s.triangles[3 * f])];
+    const double* b = &s.points[3 * size_t(s.triangles[3 * f + 1])];
+    const double* c = &s.points[3 * size_t(s.triangles[3 * f + 2])];
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int k = 0; k < 3; ++k) {
+      fr.normal[3 * f + size_t(k)] = l > 0 ? n[k] / l : 0.0;
+      fr.centroid[3 * f + size_t(k)] = (a[k] + b[k] + c[k]) / 3;
+    }
+    fr.area[f] = 0.5 * l;
+  }
+  fr.edge_angle.assign(adj.num_edges(), 0.0);
+  for (size_t e = 0; e < adj.num_edges(); ++e) {
+    if (!adj.manifold[e]) continue;
+    const double* n = &fr.normal[3 * size_t(adj.edge_faces[2 * e])];
+    const double* m = &fr.normal[3 * size_t(adj.edge_faces[2 * e + 1])];
+    const double c[3] = {n[1] * m[2] - n[2] * m[1], n[2] * m[0] - n[0] * m[2], n[0] * m[1] - n[1] * m[0]};
+    fr.edge_angle[e] = std::atan2(std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), n[0] * m[0] + n[1] * m[1] + n[2] * m[2]);
+  }
+  return fr;
+}
+
+}  // namespace features_detail
 
 Features detect_features(const Surface& s, double angle_degrees, double min_isolated_length) {
-  Features f = detect_creases(s, angle_degrees, {});
-  if (!(min_isolated_length > 0) || f.num_edges() == 0) return f;
+  FeatureOptions o;
+  o.angle_degrees = angle_degrees;
+  o.min_isolated_length = min_isolated_length;
+  return detect_features(s, o);
+}
+
+Features detect_features(const Surface& s, const FeatureOptions& options) {
+  const EdgeAdjacency adj = edge_adjacency(s);
+  const double angle_degrees = options.angle_degrees;
+  Features f = detect_creases(s, adj, angle_degrees, {});
+  f.candidate_edges = f.num_edges();
+  if (f.num_edges() == 0) return f;
+  std::vector<std::pair<uint32_t, uint32_t>> dropped;
+
+  // At the mesh's scale: a candidate stays a crease only if the surface
+  // folds there by more than the angle over a patch about one target edge
+  // wide, and by more than the bending its two sides already have.
+  if (options.scale > 0) {
+    using namespace features_detail;
+    const FaceFrames frames = face_frames(s, adj);
+    // Candidate edges in adjacency numbering (f.edges is a sorted subset).
+    std::vector<uint32_t> cand;
+    cand.reserve(f.num_edges());
+    for (size_t e = 0, i = 0; e < adj.num_edges() && i < f.num_edges(); ++e)
+      if (adj.edges[2 * e] == f.edges[2 * i] && adj.edges[2 * e + 1] == f.edges[2 * i + 1]) {
+        cand.push_back(uint32_t(e));
+        ++i;
+      }
+    const double threshold = angle_degrees * 3.141592653589793 / 180.0;
+    std::vector<uint8_t> keep(cand.size(), 1);
+    const unsigned threads = options.threads > 0 ? unsigned(options.threads) : engine_threads();
+    parallel_for(cand.size(), threads, 256, [&](size_t begin, size_t end) {
+      std::vector<uint32_t> stamp(s.num_triangles(), 0), queue;
+      uint32_t mark = 0;
+      for (size_t i = begin; i < end; ++i) {
+        const uint32_t e = cand[i];
+        if (!adj.manifold[e]) continue;  // borders and non-manifold edges stay
+        const ScaleAngles sa = crease_at_scale(s, adj, frames, e, options.scale, stamp, ++mark, queue);
+        // A hard fold between the edge's own triangles is judged against
+        // its sides' spread once, not twice: near a corner the patch takes
+        // in faces of the other creases, whose spread says little about it.
+        const bool hard = frames.edge_angle[e] > kHardAngle;
+        keep[i] = sa.jump - (hard ? 1.0 : kSpreadWeight) * sa.spread > threshold;
+      }
+    });
+    for (size_t i = 0; i < cand.size(); ++i)
+      if (!keep[i]) dropped.emplace_back(adj.edges[2 * cand[i]], adj.edges[2 * cand[i] + 1]);
+    if (!dropped.empty()) f = detect_creases(s, adj, angle_degrees, dropped);
+    f.smooth_at_scale = dropped.size();
+  }
+
+  // Short isolated creases: open polylines whose two ends touch no other
+  // crease, shorter than min_isolated_length times the bounding-box
+  // diagonal or than two target edges (no mesh edge can follow them).
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (size_t v = 0; v < s.num_vertices(); ++v)
     for (int k = 0; k < 3; ++k) {
@@ -152,25 +347,30 @@ Features detect_features(const Surface& s, double angle_degrees, double min_isol
     }
   const double diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                                     (hi[2] - lo[2]) * (hi[2] - lo[2]));
-  std::vector<uint32_t> degree(s.num_vertices(), 0);
-  for (uint32_t v : f.edges) ++degree[v];
-  std::vector<std::pair<uint32_t, uint32_t>> dropped;
-  for (size_t p = 0; p < f.num_polylines(); ++p) {
-    const uint32_t* v = &f.polyline_vertices[f.polyline_offsets[p]];
-    const size_t m = f.polyline_offsets[p + 1] - f.polyline_offsets[p];
-    if (f.polyline_closed(p) || degree[v[0]] != 1 || degree[v[m - 1]] != 1) continue;
-    double length = 0;
-    for (size_t i = 0; i + 1 < m; ++i) {
-      const double* a = &s.points[3 * size_t(v[i])];
-      const double* b = &s.points[3 * size_t(v[i + 1])];
-      length += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+  const double shortest = std::max((options.min_isolated_length > 0 ? options.min_isolated_length : 0.0) * diagonal,
+                                   options.scale > 0 ? 2 * options.scale : 0.0);
+  const size_t before_short = dropped.size();
+  if (shortest > 0 && f.num_edges() > 0) {
+    std::vector<uint32_t> degree(s.num_vertices(), 0);
+    for (uint32_t v : f.edges) ++degree[v];
+    for (size_t p = 0; p < f.num_polylines(); ++p) {
+      const uint32_t* v = &f.polyline_vertices[f.polyline_offsets[p]];
+      const size_t m = f.polyline_offsets[p + 1] - f.polyline_offsets[p];
+      if (f.polyline_closed(p) || degree[v[0]] != 1 || degree[v[m - 1]] != 1) continue;
+      if (!(polyline_length(s, f, p) < shortest)) continue;
+      for (size_t i = 0; i + 1 < m; ++i) dropped.emplace_back(std::min(v[i], v[i + 1]), std::max(v[i], v[i + 1]));
     }
-    if (!(length < min_isolated_length * diagonal)) continue;
-    for (size_t i = 0; i + 1 < m; ++i) dropped.emplace_back(std::min(v[i], v[i + 1]), std::max(v[i], v[i + 1]));
   }
-  if (dropped.empty()) return f;
-  std::sort(dropped.begin(), dropped.end());
-  return detect_creases(s, angle_degrees, dropped);
+  const size_t short_dropped = dropped.size() - before_short;
+  if (short_dropped > 0) {
+    std::sort(dropped.begin(), dropped.end());
+    const size_t smooth = f.smooth_at_scale;
+    f = detect_creases(s, adj, angle_degrees, dropped);
+    f.smooth_at_scale = smooth;
+  }
+  f.candidate_edges = f.num_edges() + dropped.size();
+  f.short_dropped = short_dropped;
+  return f;
 }
 
 }  // namespace vtm

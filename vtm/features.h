@@ -41,6 +41,10 @@ struct Features {
   std::vector<uint32_t> polyline_vertices;
   std::vector<uint32_t> polyline_edges;   // indices into edges (edge i = edges[2i], edges[2i+1])
   std::vector<uint32_t> corners;          // sorted vertex indices
+  // What the filters did (detect_features with FeatureOptions): edges sharp
+  // between their two triangles, those of them not sharp at the mesh's
+  // scale, and those dropped as short isolated creases.
+  size_t candidate_edges = 0, smooth_at_scale = 0, short_dropped = 0;
 
   size_t num_edges() const { return edges.size() / 2; }
   size_t num_polylines() const { return polyline_offsets.empty() ? 0 : polyline_offsets.size() - 1; }
@@ -74,5 +78,56 @@ struct Features {
 //          every crease.
 // Complexity: O(T log T).
 Features detect_features(const Surface& s, double angle_degrees = 20.0, double min_isolated_length = 0.05);
+
+// How detect_features judges an edge.
+struct FeatureOptions {
+  // The crease angle (degrees); 0 or less turns detection off.
+  double angle_degrees = 20.0;
+  // The target edge length of the mesh, or 0. When > 0 an edge that is
+  // sharp between its two triangles is a crease only if it is sharp at this
+  // scale too: the mean normals of the surface on its two sides, over a
+  // patch reaching `scale` from the edge's midpoint (at least 3/4 of its
+  // length; never across a hard fold, kHardAngle), differ by more than the
+  // angle plus kSpreadWeight times the spread of the normals within each
+  // side (the bending the surface has there anyway; once the spread for an
+  // edge that is itself a hard fold). Scan noise averages out over the
+  // patch; the facets of a coarsely tessellated curved surface bend as much
+  // within a side as across the edge; a machined crease has flat (or gently
+  // curved) sides and keeps its full angle. Isolated open creases shorter
+  // than two target edges are dropped too.
+  double scale = 0;
+  // As in detect_features above.
+  double min_isolated_length = 0.05;
+  // Threads for the judging (0: the hardware's); the result does not
+  // depend on it.
+  int threads = 0;
+};
+Features detect_features(const Surface& s, const FeatureOptions& options);
+
+namespace features_detail {
+// Unit normal (0 for a zero-area triangle), centroid and area per triangle;
+// the angle between the normals of each manifold edge's two triangles
+// (radians, 0 on other edges), per edge of adj.
+struct FaceFrames {
+  std::vector<double> normal, centroid, area, edge_angle;
+};
+FaceFrames face_frames(const Surface& s, const EdgeAdjacency& adj);
+// Patches do not grow across edges sharper than this (radians, 60 degrees).
+constexpr double kHardAngle = 1.0471975511965976;
+// The patch of crease_at_scale stops growing at this many triangles.
+constexpr size_t kMaxPatchFaces = 4096;
+constexpr double kSpreadWeight = 2.0;
+struct ScaleAngles {
+  double jump = 0;    // radians between the two sides' mean normals
+  double spread = 0;  // radians: the larger side's mean angle to its own mean normal
+  size_t faces = 0;   // triangles in the patch
+};
+// Judges the manifold edge e of adj at the given radius (see
+// FeatureOptions::scale). stamp (one entry per triangle, never holding
+// `mark` on entry) and queue are scratch space.
+ScaleAngles crease_at_scale(const Surface& s, const EdgeAdjacency& adj, const FaceFrames& frames, uint32_t e,
+                            double radius, std::vector<uint32_t>& stamp, uint32_t mark,
+                            std::vector<uint32_t>& queue);
+}  // namespace features_detail
 
 }  // namespace vtm

@@ -16,7 +16,10 @@
 #include "sliver.h"
 #include "quadrature.h"
 #include "sizing_field.h"
+#include "volume_fit.h"
+#include "worst_tets.h"
 #include "mesher.h"
+#include "quality.h"
 
 namespace vtm {
 
@@ -28,6 +31,15 @@ namespace {
 // quality (bunny00, 49K and 100K vertices, K = 1) for twice the sizing time.
 constexpr size_t kGridNodesPerVertex = 16;
 constexpr size_t kGridMinNodes = 48 * 48 * 48;
+
+// The budget after the extraction: when it dropped more than this share of
+// the vertices, they are put back inside and optimised for a few more
+// iterations, at most this many times.
+constexpr double kRefillShare = 0.005;
+// Beyond this relative volume error the report warns.
+constexpr double kVolumeTolerance = 0.02;
+constexpr int kRefillRounds = 3;
+constexpr int kRefillIterations = 8;
 
 // Vertex density of a good isotropic tet mesh of edge length L: that of
 // the face-centred cubic packing, sqrt(2) / L^3.
@@ -94,6 +106,43 @@ std::vector<VertexFreedom> improvement_freedom(const TetMesh& mesh, const std::v
   return freedom;
 }
 
+// What the user must know about the result: a volume that does not follow
+// the input's, or pieces lost or split, both signs of parts thinner than
+// the tets; with the budget that would resolve them, estimated from the
+// edge scale (target edge = edge_scale * mu, mu = lfs at the boundary: at
+// edge_scale 1/2 the thinnest parts are four edges across).
+std::vector<std::string> result_warnings(const TetMesh& mesh, const SurfaceReport& input, size_t n,
+                                         double edge_scale) {
+  std::vector<std::string> out;
+  double volume = 0;
+  const double* P = mesh.points.data();
+  for (size_t t = 0; t < mesh.num_tets(); ++t) {
+    const uint32_t* q = &mesh.tets[4 * t];
+    volume += tet_volume(P + 3 * q[0], P + 3 * q[1], P + 3 * q[2], P + 3 * q[3]);
+  }
+  const size_t pieces = connected_pieces(mesh);
+  const double error = input.volume > 0 ? (volume - input.volume) / input.volume : 0;
+  const bool volume_off = std::fabs(error) > kVolumeTolerance;
+  const bool pieces_off = pieces != input.components;
+  if (!volume_off && !pieces_off) return out;
+  const double wanted = edge_scale > 0.5 ? double(n) * std::pow(2 * edge_scale, 3.0) : 8.0 * double(n);
+  const std::string budget =
+      "parts of the domain are thinner than the tets; about " + std::to_string(size_t(std::ceil(wanted / 1000)) * 1000) +
+      " vertices would resolve them";
+  char text[160];
+  if (volume_off) {
+    std::snprintf(text, sizeof text, "the mesh's volume is %.1f%% %s the input's: ", 100 * std::fabs(error),
+                  error < 0 ? "below" : "above");
+    out.push_back(text + budget);
+  }
+  if (pieces_off) {
+    std::snprintf(text, sizeof text, "the mesh has %zu connected pieces for the input's %zu: ", pieces,
+                  input.components);
+    out.push_back(text + budget);
+  }
+  return out;
+}
+
 double median_of(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -115,6 +164,13 @@ std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree) {
   return flags;
 }
 
+double feature_scale(const SurfaceReport& report, const Options& options) {
+  if (options.edge_length > 0) return options.edge_length;
+  const double volume = std::fabs(report.volume);
+  if (!(volume > 0) || options.vertices == 0) return 0;
+  return std::cbrt(kVerticesPerCubicEdge * volume / double(options.vertices));
+}
+
 Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info, bool with_lfs) {
   Domain d;
   d.surface = input;
@@ -123,9 +179,15 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   d.report = check_surface(d.surface, check);
   info.repairs = d.report.repairs;
   d.tree.build(d.surface);
-  d.features = detect_features(d.surface, options.feature_angle);
+  FeatureOptions fo;
+  fo.angle_degrees = options.feature_angle;
+  fo.scale = feature_scale(d.report, options);
+  fo.threads = options.threads;
+  d.features = detect_features(d.surface, fo);
+  info.feature_scale = fo.scale;
   info.crease_edges = d.features.num_edges();
   info.corners = d.features.corners.size();
+  info.crease_candidates = d.features.candidate_edges;
   if (!with_lfs) return d;
   LfsOptions lfs_options;
   lfs_options.feature_angle_degrees = options.feature_angle;  // creases as the mesher sees them
@@ -357,19 +419,77 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   report(options, "extract");
   ExtractStats extract;
   std::vector<uint32_t> source;
-  TetMesh result = extract_mesh(dt, points, tree, kKeepDistance, &extract, &source, options.threads);
+  TetMesh result = extract_mesh(dt, points, tree, kKeepDistance, &extract, &source, options.threads,
+                         domain.report.components);
+  // The budget (beyond the paper): vertices whose tets all fell outside
+  // the domain (in parts thinner than the tets) are dropped by the
+  // extraction. When more than kRefillShare of the budget is lost, they are
+  // replaced by as many at the refinement sites inside, and a few more
+  // iterations settle them.
+  for (int round = 0; round < kRefillRounds && !kinds.empty() &&
+                      double(extract.unused_vertices) > kRefillShare * double(n);
+       ++round) {
+    std::vector<uint8_t> used(points.size() / 3, 0);
+    for (uint32_t v : source) used[v] = 1;
+    // After a round, a share p of what it added was dropped again (thin
+    // parts keep losing vertices): add unused / (1 - p), p at most 1/2.
+    const double again = info.refilled_vertices > 0
+                             ? std::min(0.5, double(extract.unused_vertices) / double(info.refilled_vertices))
+                             : 0.0;
+    // Never more than N + 0.5% in the mesh, should none be dropped again.
+    const size_t in_mesh = source.size(), most = n + n / 200;
+    const size_t wanted = std::min<size_t>(size_t(std::llround(double(extract.unused_vertices) / (1 - again))),
+                                           most > in_mesh ? most - in_mesh : 0);
+    const std::vector<double> sites = refinement_sites(dt, points, mu, tree, wanted);
+    std::vector<double> kept;
+    kept.reserve(points.size());
+    for (size_t v = 0; v < used.size(); ++v)
+      if (used[v]) kept.insert(kept.end(), &points[3 * v], &points[3 * v] + 3);
+    kept.insert(kept.end(), sites.begin(), sites.end());
+    points = std::move(kept);
+    owners.clear();
+    OdtOptions o = odt;
+    o.max_iterations = kRefillIterations;
+    o.selective_move = 0;
+    o.teleport_every = 0;
+    const int done = info.iterations;
+    o.on_iteration = [&](int iteration, double move) { return odt.on_iteration(done + iteration, move); };
+    try {
+      info.iterations += int(optimize(points, boundary, mu, o, dt, &kinds, &owners).size());
+    } catch (const vtm_delaunay::Error& e) {
+      throw Error(Error::Code::Internal, std::string("Delaunay: ") + e.what());
+    }
+    info.refilled_vertices += sites.size() / 3;
+    extract = ExtractStats();
+    result = extract_mesh(dt, points, tree, kKeepDistance, &extract, &source, options.threads,
+                         domain.report.components);
+  }
   info.dropped_vertices = extract.unused_vertices;
+  info.islands_dropped = extract.islands_dropped;
   clock.lap("extract");
 
   // Beyond the paper: flips and smoothing off the Delaunay mesh.
   if (options.improvement) {
     report(options, "improve");
-    const std::vector<VertexFreedom> freedom = improvement_freedom(result, source, kinds);
+    std::vector<VertexFreedom> freedom = improvement_freedom(result, source, kinds);
     const ImproveStats is = improve_mesh(result, freedom, &tree);
     info.improve_flips = is.flips;
     info.improve_moves = is.moves;
+    // The boundary's volume: surface vertices off the surface by the chord
+    // gap of their triangles.
+    info.volume_moves = fit_boundary_volume(result, freedom, tree);
+    // The quality floor: the bad tets left, peeled off the boundary or
+    // smoothed by their worst tet.
+    const WorstTetStats ws = repair_worst_tets(result, freedom, &tree);
+    info.bad_tets_before = ws.bad_before;
+    info.bad_tets_after = ws.bad_after;
+    info.peeled_tets = ws.peeled;
+    info.floor_moves = ws.moves;
+    info.features_released = ws.released;
+    info.dropped_vertices += ws.dropped_vertices;
     clock.lap("improve");
   }
+  info.warnings = result_warnings(result, domain.report, n, edge_scale);
   if (info_out) *info_out = std::move(info);
   return result;
 }

@@ -26,6 +26,11 @@ struct Domain {
 // Errors: Error(BadInput) naming the first offending element.
 Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info, bool with_lfs = true);
 
+// The scale at which sharp features are judged (FeatureOptions::scale):
+// options.edge_length when set, else the edge length of a uniform mesh of
+// options.vertices vertices filling the enclosed volume.
+double feature_scale(const SurfaceReport& report, const Options& options);
+
 // Inside flags of every node of grid g (1 inside the domain), by exact ray
 // parity along the grid's x-lines (inside_line).
 std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree);

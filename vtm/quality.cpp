@@ -751,4 +751,31 @@ std::string quality_report_json(const QualityReport& r) {
   return s;
 }
 
+size_t connected_pieces(const TetMesh& mesh) {
+  const size_t nt = mesh.num_tets();
+  // Union-find over the tets, joined through their facets (keyed sorted).
+  std::vector<uint32_t> parent(nt);
+  for (size_t t = 0; t < nt; ++t) parent[t] = uint32_t(t);
+  auto find = [&](uint32_t t) {
+    while (parent[t] != t) t = parent[t] = parent[parent[t]];
+    return t;
+  };
+  std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> facets;
+  facets.reserve(4 * nt);
+  for (size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 4; ++k) {
+      std::array<uint32_t, 3> f;
+      for (int j = 0, m = 0; j < 4; ++j)
+        if (j != k) f[size_t(m++)] = mesh.tets[4 * t + size_t(j)];
+      std::sort(f.begin(), f.end());
+      facets.emplace_back(f, uint32_t(t));
+    }
+  std::sort(facets.begin(), facets.end());
+  for (size_t i = 1; i < facets.size(); ++i)
+    if (facets[i].first == facets[i - 1].first) parent[find(facets[i].second)] = find(facets[i - 1].second);
+  size_t pieces = 0;
+  for (size_t t = 0; t < nt; ++t) pieces += find(uint32_t(t)) == t;
+  return pieces;
+}
+
 }  // namespace vtm

@@ -61,6 +61,10 @@ std::vector<uint32_t> boundary_triangles(const TetMesh& mesh);
 // rest. When indices are out of range only the index problems are reported.
 std::vector<std::string> check_mesh(const TetMesh& mesh, size_t max_per_kind = 10);
 
+// The connected pieces of a mesh: tets are connected when they share a
+// facet. Requires valid vertex indices (see check_mesh).
+size_t connected_pieces(const TetMesh& mesh);
+
 // Everything `vtm quality` reports about a mesh.
 struct QualityReport {
   static constexpr int kRadiusRatioBins = 20;  // over [0, 1], 0.05 wide

@@ -1,11 +1,13 @@
-// `vtm inspect SURFACE [--json] [--feature-angle A | --no-features]
+// `vtm inspect SURFACE [--json] [-n N | -l H] [--feature-angle A | --no-features]
 //               [--allow-self-intersections]`
 //
 // Reads a boundary surface, validates and repairs it, finds its sharp
 // features and builds its local feature size, the same steps (and the same
 // settings) as vtm::prepare_domain, and prints what it found: counts,
-// topology, volume, bounding box, creases, corners, lfs, repairs and the
-// time of each phase; as aligned text, or as one JSON object with --json.
+// topology, volume, bounding box, creases (those kept at the scale of a
+// mesh of N vertices or of edge length H, as vtm mesh would judge them, and
+// those dropped), corners, lfs, repairs and the time of each phase; as
+// aligned text, or as one JSON object with --json.
 // Inputs:  SURFACE  an .off, .obj, .stl or .ply triangle surface
 // Output:  on stdout; nothing is written to disk
 // Errors:  64 for a bad option (or unknown extension), 65 for malformed or
@@ -19,6 +21,7 @@
 
 #include "../../vtm/features.h"
 #include "../../vtm/lfs.h"
+#include "../../vtm/mesher.h"
 #include "../../vtm/surface_check.h"
 #include "cli.h"
 
@@ -31,6 +34,7 @@ struct InspectArgs {
   bool json = false;
   double feature_angle = 20.0;  // degrees; 0 turns feature detection off
   bool allow_self_intersections = false;
+  vtm::Options scale;           // vertices / edge_length: the scale features are judged at
 };
 
 InspectArgs parse_inspect_args(Args& args) {
@@ -47,6 +51,14 @@ InspectArgs parse_inspect_args(Args& args) {
       angle_given = true;
     } else if (s == "--no-features") {
       no_features = true;
+    } else if (s == "-n") {
+      const double n = args.number(s);
+      if (!(n >= 4 && n < 1e9)) throw UsageError{"inspect: -n must be at least 4"};
+      a.scale.vertices = size_t(n);
+    } else if (s == "-l") {
+      a.scale.edge_length = args.number(s);
+      if (!(a.scale.edge_length > 0) || !std::isfinite(a.scale.edge_length))
+        throw UsageError{"inspect: -l must be a number > 0"};
     } else if (s == "--allow-self-intersections") {
       a.allow_self_intersections = true;
     } else if (s.size() > 1 && s[0] == '-') {
@@ -70,6 +82,8 @@ struct Inspection {
   double feature_angle = 0;
   vtm::SurfaceReport report;
   size_t crease_edges = 0, crease_polylines = 0, corners = 0;
+  size_t crease_candidates = 0, smooth_at_scale = 0, short_dropped = 0;
+  double feature_scale = 0;
   size_t lfs_samples = 0, lfs_poles = 0;
   int lfs_rounds = 0;
   double lfs_min = 0, lfs_median = 0, lfs_max = 0;
@@ -108,7 +122,14 @@ Inspection inspect(const InspectArgs& a) {
   r.t_check = now_seconds() - t;
 
   t = now_seconds();
-  const vtm::Features f = vtm::detect_features(s, a.feature_angle);
+  vtm::FeatureOptions fo;
+  fo.angle_degrees = a.feature_angle;
+  fo.scale = vtm::feature_scale(r.report, a.scale);
+  const vtm::Features f = vtm::detect_features(s, fo);
+  r.feature_scale = fo.scale;
+  r.crease_candidates = f.candidate_edges;
+  r.smooth_at_scale = f.smooth_at_scale;
+  r.short_dropped = f.short_dropped;
   r.crease_edges = f.num_edges();
   r.crease_polylines = f.num_polylines();
   r.corners = f.corners.size();
@@ -190,7 +211,10 @@ void print_text(const Inspection& r) {
   line("bounding box max", fmt("%.9g", rep.hi[0]) + " " + fmt("%.9g", rep.hi[1]) + " " + fmt("%.9g", rep.hi[2]));
   line("bounding box diagonal", fmt("%.9g", diagonal(rep)));
   line("feature angle", r.feature_angle > 0 ? fmt("%g", r.feature_angle) + " degrees" : std::string("off"));
-  line("crease edges", count(r.crease_edges));
+  line("feature scale", fmt("%.9g", r.feature_scale) + " (target edge length)");
+  line("crease edges", count(r.crease_edges) + " kept of " + count(r.crease_candidates) + " sharp edges; dropped: " +
+                           count(r.smooth_at_scale) + " not sharp at the scale, " + count(r.short_dropped) +
+                           " short and isolated");
   line("crease polylines", count(r.crease_polylines));
   line("corners", count(r.corners));
   line("lfs samples", count(r.lfs_samples) + " (" + std::to_string(r.lfs_rounds) + " round" +
@@ -272,7 +296,11 @@ void print_json(const Inspection& r) {
   key("bbox_max", json_point(rep.hi));
   key("bbox_diagonal", json_number(diagonal(rep)));
   key("feature_angle", json_number(r.feature_angle));
+  key("feature_scale", json_number(r.feature_scale));
   key("crease_edges", count(r.crease_edges));
+  key("crease_candidates", count(r.crease_candidates));
+  key("creases_smooth_at_scale", count(r.smooth_at_scale));
+  key("creases_short_dropped", count(r.short_dropped));
   key("crease_polylines", count(r.crease_polylines));
   key("corners", count(r.corners));
   key("lfs_samples", count(r.lfs_samples));

@@ -18,7 +18,7 @@ const char* kHelp =
     "  delaunay POINTS [-o OUT.mesh] [--seed S] [-q]\n"
     "                 Delaunay tetrahedralization of a point file (x y z per line,\n"
     "                 or a TetGen .node file); writes Medit .mesh with -o.\n"
-    "  inspect SURFACE [--json]\n"
+    "  inspect SURFACE [-n N | -l H] [--json]\n"
     "                 read and validate a surface (OFF, OBJ, STL, PLY); print its\n"
     "                 counts, topology, volume, features and local feature size\n"
     "  sizing SURFACE [-k K] [-n N] --slice x|y|z=VALUE -o SLICE.svg|.png\n"
