@@ -47,8 +47,9 @@
 //               being SurfaceReport::volume (outer shells minus voids)
 //   dist%       mean distance between the mesh boundary and the input, % of
 //               the input's bounding-box diagonal
-//   pieces      connected pieces of the mesh (tets joined through shared
-//               faces, a union-find) / of the input (SurfaceReport::components)
+//   pieces      connected pieces of the mesh (vtm::connected_pieces: tets
+//               joined through shared faces) / of the input
+//               (SurfaceReport::components)
 //   creases, corners   the crease edges and corners vtm used
 //   warn        lines of stderr beginning with "warning" (any case, after an
 //               optional "vtm: ")
@@ -255,46 +256,6 @@ void scan_stderr(const std::string& err, int& warnings, std::string& message) {
   }
 }
 
-// Connected pieces of a tet mesh: tets joined through shared faces (the
-// sorted vertex triple of each face as its key; a union-find over the tets).
-size_t count_pieces(const vtm::TetMesh& mesh) {
-  const size_t nt = mesh.num_tets();
-  struct Face {
-    uint32_t v[3];
-    uint32_t tet;
-  };
-  std::vector<Face> faces;
-  faces.reserve(4 * nt);
-  for (size_t t = 0; t < nt; ++t) {
-    const uint32_t* q = &mesh.tets[4 * t];
-    for (int skip = 0; skip < 4; ++skip) {
-      Face f;
-      int j = 0;
-      for (int i = 0; i < 4; ++i)
-        if (i != skip) f.v[j++] = q[i];
-      std::sort(f.v, f.v + 3);
-      f.tet = uint32_t(t);
-      faces.push_back(f);
-    }
-  }
-  auto key_less = [](const Face& a, const Face& b) { return std::lexicographical_compare(a.v, a.v + 3, b.v, b.v + 3); };
-  std::sort(faces.begin(), faces.end(), key_less);
-  std::vector<uint32_t> parent(nt);
-  for (size_t t = 0; t < nt; ++t) parent[t] = uint32_t(t);
-  auto find = [&](uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (size_t i = 1; i < faces.size(); ++i)
-    if (std::equal(faces[i].v, faces[i].v + 3, faces[i - 1].v)) {
-      const uint32_t a = find(faces[i].tet), b = find(faces[i - 1].tet);
-      if (a != b) parent[a] = b;
-    }
-  size_t pieces = 0;
-  for (size_t t = 0; t < nt; ++t) pieces += find(uint32_t(t)) == t;
-  return pieces;
-}
-
 // ---- one model (in its worker process) ---------------------------------------
 
 void run_cgal_peer(const Config& cfg, const std::string& path, Row& row) {
@@ -360,7 +321,7 @@ void measure(const Config& cfg, const std::string& name, const std::string& path
     try {
       const vtm::TetMesh mesh = vtm::read_mesh(mesh_path);
       fill_quality(mesh, input, row.vtm);
-      row.pieces = double(count_pieces(mesh));
+      row.pieces = double(vtm::connected_pieces(mesh));
       row.has_mesh = true;
     } catch (const std::exception& e) {
       copy_to(row.mesh_error, sizeof row.mesh_error, "cannot read the mesh back: " + first_line(e.what()));
