@@ -328,20 +328,13 @@ class Improver {
   bool smooth_vertex(uint32_t v) {
     double* x = &points_[3 * size_t(v)];
     const double start[3] = {x[0], x[1], x[2]};
-    double sum0 = 0, min0 = 1, edge = 0;
-    int edges = 0;
+    double sum0 = 0, min0 = 1;
     for (uint32_t i = first_[v]; i < first_[v + 1]; ++i) {
-      const uint32_t t = incident_[i];
-      sum0 += quality_[t];
-      min0 = std::min(min0, quality_[t]);
-      for (int k = 0; k < 4; ++k) {
-        const double* y = point(tets_[4 * size_t(t) + k]);
-        const double d2 = (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) + (x[2] - y[2]) * (x[2] - y[2]);
-        if (d2 > 0) edge += std::sqrt(d2), ++edges;
-      }
+      sum0 += quality_[incident_[i]];
+      min0 = std::min(min0, quality_[incident_[i]]);
     }
-    if (edges == 0) return false;
-    edge /= edges;
+    const double edge = mean_star_edge(points_, tets_, incident_.data() + first_[v], first_[v + 1] - first_[v], v);
+    if (edge == 0) return false;
 
     // Forward differences: the sum at the start is known.
     double g[3];
@@ -406,6 +399,20 @@ class Improver {
 };
 
 }  // namespace
+
+double mean_star_edge(const std::vector<double>& points, const std::vector<uint32_t>& tets,
+                      const uint32_t* incident, size_t count, uint32_t v) {
+  const double* x = &points[3 * size_t(v)];
+  double edge = 0;
+  int edges = 0;
+  for (size_t i = 0; i < count; ++i)
+    for (int k = 0; k < 4; ++k) {
+      const double* y = &points[3 * size_t(tets[4 * size_t(incident[i]) + size_t(k)])];
+      const double d2 = (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) + (x[2] - y[2]) * (x[2] - y[2]);
+      if (d2 > 0) edge += std::sqrt(d2), ++edges;
+    }
+  return edges > 0 ? edge / edges : 0.0;
+}
 
 ImproveStats improve_mesh(TetMesh& mesh, const std::vector<VertexFreedom>& freedom, const AabbTree* tree,
                           const ImproveOptions& options) {

@@ -60,6 +60,12 @@ struct ImproveStats {
   double min_before = 0, min_after = 0;
 };
 
+// The mean length of the edges from vertex v to the other corners of the
+// tets incident[0 .. count) (indices into tets, 4 corners each), counted
+// once per tet; 0 when there are none. The step unit of the smoothings.
+double mean_star_edge(const std::vector<double>& points, const std::vector<uint32_t>& tets,
+                      const uint32_t* incident, size_t count, uint32_t v);
+
 // Inputs:  mesh     a valid mesh: tets positively oriented, conforming,
 //                   boundary triangles (mesh.triangles) as extract_mesh
 //                   gives them

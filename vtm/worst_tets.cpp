@@ -241,16 +241,9 @@ class WorstTetRepair {
     const double start[3] = {x[0], x[1], x[2]};
     double worst0;
     if (!star_worst(v, &worst0)) return false;
-    double edge = 0;
-    int edges = 0;
-    for (uint32_t i = first_[v]; i < first_[v + 1]; ++i)
-      for (int k = 0; k < 4; ++k) {
-        const double* y = point(mesh_.tets[4 * size_t(incident_[i]) + k]);
-        const double d2 = (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) + (x[2] - y[2]) * (x[2] - y[2]);
-        if (d2 > 0) edge += std::sqrt(d2), ++edges;
-      }
-    if (edges == 0) return false;
-    edge /= edges;
+    const double edge =
+        mean_star_edge(mesh_.points, mesh_.tets, incident_.data() + first_[v], first_[v + 1] - first_[v], v);
+    if (edge == 0) return false;
     double g[3];
     const double h = kGradientStep * edge;
     for (int k = 0; k < 3; ++k) {
