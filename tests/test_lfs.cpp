@@ -1,5 +1,6 @@
 // Local feature size (vtm/lfs.h): known values on spheres, tori, slabs and
-// boxes; positive and finite everywhere; deterministic.
+// boxes; positive and finite everywhere; deterministic; with the creases,
+// the feature size of a piecewise smooth surface.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -9,7 +10,9 @@
 
 #include "delaunay/delaunay.h"
 #include "vtm.h"
+#include "vtm/features.h"
 #include "vtm/lfs.h"
+#include "vtm/quality.h"
 
 namespace {
 
@@ -113,6 +116,39 @@ TEST_CASE("box: positive and finite everywhere, sensible on the faces") {
   }
 }
 
+// With the creases the mesher fits, the medial sheets the edges of a box
+// make are no poles: lfs is the distance to non-adjacent faces, not zero at
+// the edges (the refinement rounds no longer chase it down), while a thin
+// plate keeps its thickness.
+TEST_CASE("box with its creases: the feature size of a piecewise smooth surface") {
+  struct Case {
+    double height, face_lfs, edge_lfs_min;
+  };
+  // Unit cube: half its side at a face centre (the centre of the cube),
+  // and no less than a quarter of it anywhere. Plate 1 x 1 x 0.1: half its
+  // thickness on its big faces, as without creases.
+  for (const Case c : {Case{1.0, 0.5, 0.25}, Case{0.1, 0.05, 0.025}}) {
+    CAPTURE(c.height);
+    const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, c.height};
+    const vtm::Surface box = vtm::make_box(lo, hi, 4);
+    const vtm::Features features = vtm::detect_features(box, 20.0);
+    REQUIRE(features.num_edges() == 12 * 4);
+    vtm::LfsOptions with;
+    with.creases = &features.edges;
+    vtm::LocalFeatureSize plain, creased;
+    plain.build(box);
+    creased.build(box, with);
+    const double centre[3] = {0.5, 0.5, c.height};
+    CHECK(creased(centre) == doctest::Approx(c.face_lfs).epsilon(0.15));
+    const double mid_edge[3] = {0.5, 0.0, c.height};
+    CHECK(plain(mid_edge) < 0.25 * c.edge_lfs_min);  // the medial sheet reaches the edge
+    const std::vector<double>& l = creased.sample_lfs();
+    CHECK(*std::min_element(l.begin(), l.end()) >= c.edge_lfs_min);
+    // The rounds stop early: the sheets no longer pull the spacing down.
+    CHECK(creased.num_samples() < plain.num_samples());
+  }
+}
+
 TEST_CASE("deterministic, and movable") {
   const double lo[3] = {0, 0, 0}, hi[3] = {2, 1, 0.5};
   const vtm::Surface box = vtm::make_box(lo, hi, 2);
@@ -161,4 +197,26 @@ TEST_CASE("bad input") {
   flat.triangles = {0, 1, 2, 1, 3, 2, 0, 2, 1, 1, 2, 3};
   vtm::LocalFeatureSize lfs;
   CHECK_THROWS_AS(lfs.build(flat), vtm::Error);
+}
+
+// End to end, K = 1: the creases of a box no longer pull its tets onto its
+// edges (lfs driven to zero there gave a mean radius ratio of 0.84 with
+// creases against 0.89 without at 5,000 vertices).
+TEST_CASE("box at K = 1: as round with its creases as without") {
+  const double lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
+  const vtm::Surface box = vtm::make_box(lo, hi, 4);
+  vtm::Options o;
+  o.vertices = 3000;
+  o.gradation = 1;
+  vtm::MeshInfo with_info, without_info;
+  const vtm::TetMesh with = vtm::mesh(box, o, &with_info);
+  o.feature_angle = 0;
+  const vtm::TetMesh without = vtm::mesh(box, o, &without_info);
+  REQUIRE(with_info.crease_edges == 12 * 4);
+  REQUIRE(without_info.crease_edges == 0);
+  const double mean_with = vtm::quality_report(with).radius_ratio_mean;
+  const double mean_without = vtm::quality_report(without).radius_ratio_mean;
+  CAPTURE(mean_with);
+  CAPTURE(mean_without);
+  CHECK(mean_with >= mean_without - 0.01);
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <nanoflann.hpp>
 #include <string>
@@ -76,7 +77,8 @@ using PoleTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adapto
 
 }  // namespace lfs_detail
 
-std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double* xyz) {
+std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double* xyz,
+                                  const std::function<bool(const uint32_t*)>& keep) {
   const size_t nv = dt.num_vertices();
   const uint32_t slots = uint32_t(dt.num_tet_slots());
   auto P = [&](uint32_t v) { return xyz + 3 * size_t(v); };
@@ -206,6 +208,7 @@ std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double
   for (uint32_t t = 0; t < slots; ++t) {
     if (!is_pole[t]) continue;
     const auto v = dt.tet_vertices(t);
+    if (keep && !keep(v.data())) continue;
     reliable_circumcenter(P(v[0]), P(v[1]), P(v[2]), P(v[3]), cc);
     poles.insert(poles.end(), cc, cc + 3);
   }
@@ -332,6 +335,119 @@ void make_control_samples(const Surface& s, const EdgeAdjacency& adj, const std:
   out.tri_begin[nt] = out.xyz.size() / 3;
 }
 
+
+// The medial sheets of the creases (see LocalFeatureSize::build): which
+// smooth patch each face is on, which patches share a vertex, and the
+// faces each control sample lies on.
+class CreaseSheets {
+ public:
+  CreaseSheets(const Surface& s, const EdgeAdjacency& adj, const std::vector<uint8_t>& is_crease,
+               const std::vector<double>& normal)
+      : s_(s), adj_(adj), patch_(s.num_triangles(), kNone) {
+    const size_t nt = s.num_triangles(), nv = s.num_vertices();
+    // Patches: faces flooded across the manifold edges that are no crease.
+    std::vector<uint32_t> stack;
+    uint32_t patches = 0;
+    for (size_t f0 = 0; f0 < nt; ++f0) {
+      if (patch_[f0] != kNone) continue;
+      patch_[f0] = patches;
+      stack.assign(1, uint32_t(f0));
+      while (!stack.empty()) {
+        const uint32_t f = stack.back();
+        stack.pop_back();
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t e = adj.face_edges[3 * size_t(f) + size_t(k)];
+          if (!adj.manifold[e] || is_crease[e]) continue;
+          const uint32_t g = adj.edge_faces[2 * e] == f ? adj.edge_faces[2 * e + 1] : adj.edge_faces[2 * e];
+          if (patch_[g] == kNone) {
+            patch_[g] = patches;
+            stack.push_back(g);
+          }
+        }
+      }
+      ++patches;
+    }
+    // Faces around each vertex, as compressed rows.
+    vertex_first_.assign(nv + 1, 0);
+    for (uint32_t v : s.triangles) ++vertex_first_[v + 1];
+    for (size_t v = 0; v < nv; ++v) vertex_first_[v + 1] += vertex_first_[v];
+    vertex_faces_.resize(s.triangles.size());
+    std::vector<uint32_t> fill(vertex_first_.begin(), vertex_first_.end() - 1);
+    for (size_t f = 0; f < nt; ++f)
+      for (int k = 0; k < 3; ++k) vertex_faces_[fill[s.triangles[3 * f + size_t(k)]]++] = uint32_t(f);
+    // Patches that share a vertex, as sorted keys (p << 32 | q, p < q).
+    std::vector<uint32_t> around;
+    for (size_t v = 0; v < nv; ++v) {
+      around.clear();
+      for (uint32_t i = vertex_first_[v]; i < vertex_first_[v + 1]; ++i) around.push_back(patch_[vertex_faces_[i]]);
+      std::sort(around.begin(), around.end());
+      around.erase(std::unique(around.begin(), around.end()), around.end());
+      for (size_t i = 0; i < around.size(); ++i)
+        for (size_t j = i + 1; j < around.size(); ++j) touching_.push_back(uint64_t(around[i]) << 32 | around[j]);
+    }
+    std::sort(touching_.begin(), touching_.end());
+    touching_.erase(std::unique(touching_.begin(), touching_.end()), touching_.end());
+    unit_normal_.resize(normal.size());
+    for (size_t f = 0; f < nt; ++f) {
+      const double* n = &normal[3 * f];
+      const double l = std::sqrt(dot3(n, n));
+      for (int k = 0; k < 3; ++k) unit_normal_[3 * f + size_t(k)] = l > 0 ? n[k] / l : 0.0;
+    }
+  }
+
+  // True unless the tet of control samples v (indices into cs) is a ball
+  // that only the creases make: its samples on two or more patches, all
+  // sharing a vertex, none of their faces facing another.
+  bool keep(const uint32_t* v, const ControlSamples& cs) const {
+    uint32_t faces[64];
+    size_t count = 0;
+    for (int i = 0; i < 4; ++i) count = faces_of(v[i], cs, faces, count, 64);
+    bool several = false;
+    for (size_t i = 1; i < count && !several; ++i) several = patch_[faces[i]] != patch_[faces[0]];
+    if (!several) return true;
+    for (size_t i = 0; i < count; ++i)
+      for (size_t j = i + 1; j < count; ++j) {
+        const uint32_t p = patch_[faces[i]], q = patch_[faces[j]];
+        if (p == q) continue;
+        const uint64_t key = p < q ? uint64_t(p) << 32 | q : uint64_t(q) << 32 | p;
+        if (!std::binary_search(touching_.begin(), touching_.end(), key)) return true;
+        if (dot3(&unit_normal_[3 * size_t(faces[i])], &unit_normal_[3 * size_t(faces[j])]) <= kFacing) return true;
+      }
+    return false;
+  }
+
+ private:
+  // Faces facing each other: normals at least 120 degrees apart.
+  static constexpr double kFacing = -0.5;
+
+  // Appends the faces sample i lies on (a vertex's, an edge's two, or one
+  // triangle) to out[count ..), at most `room` in all; the new count.
+  size_t faces_of(uint32_t i, const ControlSamples& cs, uint32_t* out, size_t count, size_t room) const {
+    const size_t nv = s_.num_vertices();
+    if (i < nv) {
+      for (uint32_t k = vertex_first_[i]; k < vertex_first_[i + 1] && count < room; ++k) out[count++] = vertex_faces_[k];
+      return count;
+    }
+    if (i < cs.edge_begin.back()) {
+      const size_t e = size_t(std::upper_bound(cs.edge_begin.begin(), cs.edge_begin.end(), size_t(i)) -
+                              cs.edge_begin.begin()) - 1;
+      for (int k = 0; k < 2 && count < room; ++k)
+        if (adj_.edge_faces[2 * e + size_t(k)] != kNoFace) out[count++] = adj_.edge_faces[2 * e + size_t(k)];
+      return count;
+    }
+    const size_t f = size_t(std::upper_bound(cs.tri_begin.begin(), cs.tri_begin.end(), size_t(i)) -
+                            cs.tri_begin.begin()) - 1;
+    if (count < room) out[count++] = uint32_t(f);
+    return count;
+  }
+
+  const Surface& s_;
+  const EdgeAdjacency& adj_;
+  std::vector<uint32_t> patch_, vertex_first_, vertex_faces_;
+  std::vector<uint64_t> touching_;
+  std::vector<double> unit_normal_;
+};
+
 }  // namespace
 
 void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
@@ -368,7 +484,18 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
   // finer than 2 * angle * lfs would resolve its facet edges instead of the
   // smooth shape they approximate: the poles of samples near an edge of
   // angle theta lie ~h / theta deep, so the rule below keeps them >= 2 lfs.
+  // The sharp edges: the given creases, else those above the angle.
   const double crease_angle = options.feature_angle_degrees * 3.141592653589793 / 180.0;
+  std::vector<uint8_t> is_crease(adj.num_edges(), 0);
+  if (options.creases) {
+    const std::vector<uint32_t>& c = *options.creases;
+    for (size_t e = 0, i = 0; e < adj.num_edges() && 2 * i < c.size(); ++e) {
+      while (2 * i < c.size() && (c[2 * i] < adj.edges[2 * e] ||
+                                  (c[2 * i] == adj.edges[2 * e] && c[2 * i + 1] < adj.edges[2 * e + 1])))
+        ++i;
+      if (2 * i < c.size() && c[2 * i] == adj.edges[2 * e] && c[2 * i + 1] == adj.edges[2 * e + 1]) is_crease[e] = 1;
+    }
+  }
   std::vector<double> bend(nt, 0.0);
   for (size_t e = 0; e < adj.num_edges(); ++e) {
     if (!adj.manifold[e]) continue;
@@ -376,11 +503,14 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
     double c[3];
     cross3(&normal[3 * f], &normal[3 * g], c);
     const double angle = std::atan2(std::sqrt(dot3(c, c)), dot3(&normal[3 * f], &normal[3 * g]));
-    if (crease_angle > 0 && angle > crease_angle) continue;
+    if (options.creases ? is_crease[e] != 0 : crease_angle > 0 && angle > crease_angle) continue;
     bend[f] = std::max(bend[f], angle);
     bend[g] = std::max(bend[g], angle);
   }
   const double floor_spacing = options.max_samples > 0 ? std::sqrt(area / double(options.max_samples)) : 0.0;
+
+  std::unique_ptr<CreaseSheets> sheets;
+  if (options.creases && !options.creases->empty()) sheets.reset(new CreaseSheets(s, adj, is_crease, normal));
 
   std::vector<double> spacing(nt, kInf);
   ControlSamples cs;
@@ -394,7 +524,9 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
     } catch (const vtm_delaunay::Error& e) {
       throw Error(Error::Code::BadInput, std::string("local feature size: ") + e.what());
     }
-    poles_ = compute_poles(control_, cs.xyz.data());
+    poles_ = sheets ? compute_poles(control_, cs.xyz.data(),
+                                    [&](const uint32_t* v) { return sheets->keep(v, cs); })
+                    : compute_poles(control_, cs.xyz.data());
     tree_.reset(new Tree(poles_.data(), poles_.size() / 3));
     sample_lfs_.resize(n);
     evaluate(cs.xyz.data(), n, sample_lfs_.data(), options.threads);

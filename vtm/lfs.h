@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -25,6 +26,11 @@ struct LfsOptions {
   // Edges whose dihedral angle (between the face normals) exceeds this are
   // sharp creases, as in detect_features; 0 makes every edge smooth.
   double feature_angle_degrees = 20.0;
+  // The creases the mesher fits (vertex pairs a < b sorted by (a, b), as
+  // Features::edges), or null. When given, they are the sharp edges instead
+  // of the angle test, and the medial sheets that only they make are no
+  // poles: see build.
+  const std::vector<uint32_t>* creases = nullptr;
   // Refinement rounds after the first (vertices-only) control mesh; stops
   // earlier when no triangle needs more samples.
   int max_rounds = 4;
@@ -74,6 +80,15 @@ class LocalFeatureSize {
   //          plane: the computed centre is rounding noise, or inf/NaN) are
   //          skipped; a flat tet's true Voronoi vertex set is a segment whose
   //          ends are circumcenters of other tets, so nothing is lost.
+  //          With options.creases, a pole whose tet's samples lie on two or
+  //          more smooth patches (faces joined across non-crease edges) that
+  //          pairwise share a vertex, with no two of their faces facing each
+  //          other (normals 120 degrees or more apart), is dropped: it lies
+  //          on the medial sheet a crease or corner makes, where lfs tends
+  //          to zero at any sampling. What is left measures the distance to
+  //          non-adjacent parts and the curvature of each patch (the feature
+  //          size of a piecewise smooth surface), so a box gets half its
+  //          side, not zero at its edges, and a thin plate its thickness.
   //          Deterministic.
   // Errors:  throws Error(BadInput) for a surface with fewer than 4
   //          non-coplanar points or non-finite coordinates.
@@ -112,7 +127,10 @@ class LocalFeatureSize {
 // LocalFeatureSize::build), each stored once, in tet slot order.
 // Inputs:  dt  a built Delaunay tetrahedralization
 //          xyz its points, 3 per vertex (the array dt was built from)
+//          keep  if set, a pole tet (its 4 vertices) is kept only when
+//                keep says so
 // Output:  3 doubles per pole.
-std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double* xyz);
+std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double* xyz,
+                                  const std::function<bool(const uint32_t*)>& keep = {});
 
 }  // namespace vtm

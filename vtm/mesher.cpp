@@ -190,7 +190,8 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   info.crease_candidates = d.features.candidate_edges;
   if (!with_lfs) return d;
   LfsOptions lfs_options;
-  lfs_options.feature_angle_degrees = options.feature_angle;  // creases as the mesher sees them
+  lfs_options.feature_angle_degrees = options.feature_angle;
+  lfs_options.creases = &d.features.edges;  // the creases as the mesher fits them
   lfs_options.threads = options.threads;
   d.lfs.build(d.surface, lfs_options);
   const std::vector<double>& l = d.lfs.sample_lfs();

@@ -141,6 +141,7 @@ Inspection inspect(const InspectArgs& a) {
   try {
     vtm::LfsOptions lo;
     lo.feature_angle_degrees = a.feature_angle;
+    lo.creases = &f.edges;
     lfs.build(s, lo);
   } catch (const vtm::Error& e) {
     rethrow_with_file(e, a.input);
