@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "parallel.h"
+#include "vec3.h"
 
 namespace vtm {
 
@@ -230,8 +231,9 @@ ScaleAngles crease_at_scale(const Surface& s, const EdgeAdjacency& adj, const Fa
     wsum[side] += w;
   }
   auto angle = [](const double* u, const double* v) {
-    const double c[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    return std::atan2(std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), u[0] * v[0] + u[1] * v[1] + u[2] * v[2]);
+    double c[3];
+    vec3::cross(u, v, c);
+    return std::atan2(vec3::norm(c), vec3::dot(u, v));
   };
   out.jump = angle(n[0], n[1]);
   // The spread of each side: the mean angle of its faces' normals to the
@@ -263,8 +265,9 @@ FaceFrames face_frames(const Surface& s, const EdgeAdjacency& adj) {
     const double* c = &s.points[3 * size_t(s.triangles[3 * f + 2])];
     const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    double n[3];
+    vec3::cross(u, v, n);
+    const double l = vec3::norm(n);
     for (int k = 0; k < 3; ++k) {
       fr.normal[3 * f + size_t(k)] = l > 0 ? n[k] / l : 0.0;
       fr.centroid[3 * f + size_t(k)] = (a[k] + b[k] + c[k]) / 3;
@@ -276,8 +279,9 @@ FaceFrames face_frames(const Surface& s, const EdgeAdjacency& adj) {
     if (!adj.manifold[e]) continue;
     const double* n = &fr.normal[3 * size_t(adj.edge_faces[2 * e])];
     const double* m = &fr.normal[3 * size_t(adj.edge_faces[2 * e + 1])];
-    const double c[3] = {n[1] * m[2] - n[2] * m[1], n[2] * m[0] - n[0] * m[2], n[0] * m[1] - n[1] * m[0]};
-    fr.edge_angle[e] = std::atan2(std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), n[0] * m[0] + n[1] * m[1] + n[2] * m[2]);
+    double c[3];
+    vec3::cross(n, m, c);
+    fr.edge_angle[e] = std::atan2(vec3::norm(c), vec3::dot(n, m));
   }
   return fr;
 }

@@ -45,11 +45,6 @@ TetMesh read_tetgen_text(const std::string& node_text, const std::string& node_n
                          const std::string& ele_text, const std::string& ele_name,
                          const std::string& face_text, const std::string& face_name);
 
-// Reads a mesh file chosen by its extension (see mesh_format_from_path).
-// For TetGen, "base.ele" or "base.node" reads base.node, base.ele and, when
-// it exists, base.face.
-// Throws Error(Usage) for an unknown extension, Error(CannotOpen) when a
-// file cannot be read, Error(BadInput) as read_mesh_text.
-TetMesh read_mesh(const std::string& path);
+// read_mesh (a mesh file chosen by its extension) is declared in vtm.h.
 
 }  // namespace vtm

@@ -11,6 +11,7 @@
 
 #include "features.h"
 #include "parallel.h"
+#include "vec3.h"
 
 namespace vtm {
 
@@ -21,12 +22,8 @@ using vtm_delaunay::kNone;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-inline double dot3(const double* u, const double* v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; }
-inline void cross3(const double* u, const double* v, double* r) {
-  r[0] = u[1] * v[2] - u[2] * v[1];
-  r[1] = u[2] * v[0] - u[0] * v[2];
-  r[2] = u[0] * v[1] - u[1] * v[0];
-}
+using vec3::cross;
+using vec3::dot;
 
 // Circumcenter of tet abcd, or false when the tet is too flat for it to mean
 // anything. The centre is a + (|d0|^2 (d1 x d2) + |d1|^2 (d2 x d0) +
@@ -41,11 +38,11 @@ bool reliable_circumcenter(const double* a, const double* b, const double* c, co
   const double d1[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
   const double d2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
   double c12[3], c20[3], c01[3];
-  cross3(d1, d2, c12);
-  cross3(d2, d0, c20);
-  cross3(d0, d1, c01);
-  const double l0 = dot3(d0, d0), l1 = dot3(d1, d1), l2 = dot3(d2, d2);
-  const double den = 2 * dot3(d0, c12);
+  cross(d1, d2, c12);
+  cross(d2, d0, c20);
+  cross(d0, d1, c01);
+  const double l0 = dot(d0, d0), l1 = dot(d1, d1), l2 = dot(d2, d2);
+  const double den = 2 * dot(d0, c12);
   double m = 0;
   for (int k = 0; k < 3; ++k)
     m = std::max({m, std::abs(a[k]), std::abs(b[k]), std::abs(c[k]), std::abs(d[k])});
@@ -114,11 +111,11 @@ std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double
       const double u[3] = {P(f[1])[0] - P(f[0])[0], P(f[1])[1] - P(f[0])[1], P(f[1])[2] - P(f[0])[2]};
       const double w[3] = {P(f[2])[0] - P(f[0])[0], P(f[2])[1] - P(f[0])[1], P(f[2])[2] - P(f[0])[2]};
       double n[3];
-      cross3(u, w, n);
+      cross(u, w, n);
       const uint32_t ref = dt.tet_neighbor_ref(t, inf);
       const uint32_t behind = dt.tet_vertex(ref >> 2, int(ref & 3));
       const double back[3] = {P(behind)[0] - P(f[0])[0], P(behind)[1] - P(f[0])[1], P(behind)[2] - P(f[0])[2]};
-      const double sign = dot3(n, back) > 0 ? -1.0 : 1.0;
+      const double sign = dot(n, back) > 0 ? -1.0 : 1.0;
       for (uint32_t x : f) {
         on_hull[x] = 1;
         for (int d = 0; d < 3; ++d) hull_normal[3 * x + d] += sign * n[d];
@@ -140,14 +137,14 @@ std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double
         const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
         const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
         double m[3];
-        cross3(u, w, m);
-        if (dot3(m, m) > best) {
-          best = dot3(m, m);
+        cross(u, w, m);
+        if (dot(m, m) > best) {
+          best = dot(m, m);
           std::copy(m, m + 3, n);
         }
       }
       const double out[3] = {P(v[0])[0] - centroid[0], P(v[0])[1] - centroid[1], P(v[0])[2] - centroid[2]};
-      const double sign = dot3(n, out) < 0 ? -1.0 : 1.0;
+      const double sign = dot(n, out) < 0 ? -1.0 : 1.0;
       for (uint32_t x : v) {
         on_hull[x] = 1;
         for (int d = 0; d < 3; ++d) hull_normal[3 * x + d] += sign * n[d];
@@ -157,7 +154,7 @@ std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double
     for (uint32_t x : v) {
       const double* p = P(x);
       const double r[3] = {cc[0] - p[0], cc[1] - p[1], cc[2] - p[2]};
-      const double r2 = dot3(r, r);
+      const double r2 = dot(r, r);
       if (r2 > far2[x]) {
         far2[x] = r2;
         first[x] = t;
@@ -189,8 +186,8 @@ std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double
     for (uint32_t x : v) {
       const double* p = P(x);
       const double r[3] = {cc[0] - p[0], cc[1] - p[1], cc[2] - p[2]};
-      if (!(dot3(r, &dir[3 * x]) < 0)) continue;
-      const double r2 = dot3(r, r);
+      if (!(dot(r, &dir[3 * x]) < 0)) continue;
+      const double r2 = dot(r, r);
       if (r2 > far2b[x]) {
         far2b[x] = r2;
         second[x] = t;
@@ -313,10 +310,10 @@ void make_control_samples(const Surface& s, const EdgeAdjacency& adj, const std:
     const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
     double n[3];
-    cross3(u, w, n);
+    cross(u, w, n);
     const double base = std::sqrt(len2[ka]);
     if (!(base > 0)) continue;
-    const double height = std::sqrt(dot3(n, n)) / base;
+    const double height = std::sqrt(dot(n, n)) / base;
     const size_t rows = size_t(std::ceil(height / h));
     for (size_t r = 1; r < rows; ++r) {
       const double tau = (double(r) + jitter(2, f, r)) / double(rows);  // 0 at bc, 1 at a
@@ -390,7 +387,7 @@ class CreaseSheets {
     unit_normal_.resize(normal.size());
     for (size_t f = 0; f < nt; ++f) {
       const double* n = &normal[3 * f];
-      const double l = std::sqrt(dot3(n, n));
+      const double l = std::sqrt(dot(n, n));
       for (int k = 0; k < 3; ++k) unit_normal_[3 * f + size_t(k)] = l > 0 ? n[k] / l : 0.0;
     }
   }
@@ -411,7 +408,7 @@ class CreaseSheets {
         if (p == q) continue;
         const uint64_t key = p < q ? uint64_t(p) << 32 | q : uint64_t(q) << 32 | p;
         if (!std::binary_search(touching_.begin(), touching_.end(), key)) return true;
-        if (dot3(&unit_normal_[3 * size_t(faces[i])], &unit_normal_[3 * size_t(faces[j])]) <= kFacing) return true;
+        if (dot(&unit_normal_[3 * size_t(faces[i])], &unit_normal_[3 * size_t(faces[j])]) <= kFacing) return true;
       }
     return false;
   }
@@ -474,9 +471,9 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
     const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
     const double x[3] = {c[0] - b[0], c[1] - b[1], c[2] - b[2]};
     double n[3];
-    cross3(u, w, n);
-    area += 0.5 * std::sqrt(dot3(n, n));
-    longest[f] = std::sqrt(std::max({dot3(u, u), dot3(w, w), dot3(x, x)}));
+    cross(u, w, n);
+    area += 0.5 * std::sqrt(dot(n, n));
+    longest[f] = std::sqrt(std::max({dot(u, u), dot(w, w), dot(x, x)}));
     std::copy(n, n + 3, &normal[3 * f]);
   }
   // The largest dihedral angle (between face normals) over each triangle's
@@ -501,8 +498,8 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
     if (!adj.manifold[e]) continue;
     const uint32_t f = adj.edge_faces[2 * e], g = adj.edge_faces[2 * e + 1];
     double c[3];
-    cross3(&normal[3 * f], &normal[3 * g], c);
-    const double angle = std::atan2(std::sqrt(dot3(c, c)), dot3(&normal[3 * f], &normal[3 * g]));
+    cross(&normal[3 * f], &normal[3 * g], c);
+    const double angle = std::atan2(std::sqrt(dot(c, c)), dot(&normal[3 * f], &normal[3 * g]));
     if (options.creases ? is_crease[e] != 0 : crease_angle > 0 && angle > crease_angle) continue;
     bend[f] = std::max(bend[f], angle);
     bend[g] = std::max(bend[g], angle);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "svg.h"
+#include "vec3.h"
 
 namespace vtm {
 
@@ -287,14 +288,10 @@ void write_histogram_svg(const std::string& path, const QualityReport& a, const 
 
 namespace pictures_detail {
 
-inline double dot3(const double* u, const double* v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; }
-inline void cross3(const double* u, const double* v, double* r) {
-  r[0] = u[1] * v[2] - u[2] * v[1];
-  r[1] = u[2] * v[0] - u[0] * v[2];
-  r[2] = u[0] * v[1] - u[1] * v[0];
-}
+using vec3::cross;
+using vec3::dot;
 inline bool normalise(double* v) {
-  const double n = std::sqrt(dot3(v, v));
+  const double n = std::sqrt(dot(v, v));
   if (!(n > 0) || !std::isfinite(n)) return false;
   for (int k = 0; k < 3; ++k) v[k] /= n;
   return true;
@@ -326,10 +323,10 @@ std::string vec_text(const double* v) {
 std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* faces_out) {
   double n[3] = {o.normal[0], o.normal[1], o.normal[2]};
   double w[3] = {o.view[0], o.view[1], o.view[2]};
-  if (!std::isfinite(dot3(n, n)) || !normalise(n))
+  if (!std::isfinite(dot(n, n)) || !normalise(n))
     throw Error(Error::Code::Usage, "cutaway: the plane normal " + vec_text(o.normal) +
                                         " must be finite and non-zero");
-  if (!std::isfinite(dot3(w, w)) || !normalise(w))
+  if (!std::isfinite(dot(w, w)) || !normalise(w))
     throw Error(Error::Code::Usage, "cutaway: the view direction " + vec_text(o.view) +
                                         " must be finite and non-zero");
   if (!std::isnan(o.offset) && !std::isfinite(o.offset))
@@ -372,7 +369,7 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
   const double centre[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
   // The plane with the normal as given (not normalised).
   const double* normal = o.normal;
-  const double offset = std::isnan(o.offset) ? dot3(normal, centre) : o.offset;
+  const double offset = std::isnan(o.offset) ? dot(normal, centre) : o.offset;
 
   // The kept tets and their facets; the boundary of the kept set is the
   // facets that occur once.
@@ -383,7 +380,7 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
     double c[3] = {0, 0, 0};
     for (int i = 0; i < 4; ++i)
       for (int k = 0; k < 3; ++k) c[k] += 0.25 * P[3 * tv[i] + k];
-    if (!(dot3(normal, c) < offset)) continue;
+    if (!(dot(normal, c) < offset)) continue;
     ++kept;
     for (int k = 0; k < 4; ++k) {
       KeptFacet f;
@@ -405,9 +402,9 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
   double up0[3] = {0, 0, 1};
   if (std::fabs(w[2]) > 0.999) up0[0] = 0, up0[1] = 1, up0[2] = 0;
   double right[3], up[3];
-  cross3(w, up0, right);
+  cross(w, up0, right);
   normalise(right);
-  cross3(right, w, up);
+  cross(right, w, up);
   // A light from over the viewer's left shoulder.
   double light[3];
   for (int k = 0; k < 3; ++k) light[k] = -w[k] + 0.5 * up[k] - 0.35 * right[k];
@@ -430,22 +427,22 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
       const double* d = P + 3 * tv[f.k];  // the opposite vertex
       double u[3], v[3], nf[3], ad[3];
       for (int k = 0; k < 3; ++k) u[k] = b[k] - a[k], v[k] = c[k] - a[k], ad[k] = d[k] - a[k];
-      cross3(u, v, nf);
+      cross(u, v, nf);
       // Outward: away from the opposite vertex (inverted tets included).
-      if (dot3(nf, ad) > 0)
+      if (dot(nf, ad) > 0)
         for (double& x : nf) x = -x;
-      if (dot3(nf, w) < 0) {  // facing the viewer
+      if (dot(nf, w) < 0) {  // facing the viewer
         DrawnFace df;
         const double* q[3] = {a, b, c};
         df.depth = 0;
         for (int e = 0; e < 3; ++e) {
-          df.xy[2 * e] = dot3(q[e], right);
-          df.xy[2 * e + 1] = -dot3(q[e], up);
-          df.depth += dot3(q[e], w) / 3;
+          df.xy[2 * e] = dot(q[e], right);
+          df.xy[2 * e + 1] = -dot(q[e], up);
+          df.depth += dot(q[e], w) / 3;
         }
         std::copy(f.v, f.v + 3, df.key);
         normalise(nf);
-        const double lambert = std::max(0.0, dot3(nf, light));
+        const double lambert = std::max(0.0, dot(nf, light));
         const double shade = 0.62 + 0.38 * lambert;
         const double rr = tet_radius_ratio(P + 3 * tv[0], P + 3 * tv[1], P + 3 * tv[2], P + 3 * tv[3]);
         const Rgb base = colour_map(rr);

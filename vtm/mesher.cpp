@@ -20,6 +20,7 @@
 #include "worst_tets.h"
 #include "mesher.h"
 #include "quality.h"
+#include "vec3.h"
 
 namespace vtm {
 
@@ -314,7 +315,8 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     const double* b = &surface.points[3 * size_t(surface.triangles[3 * t + 1])];
     const double* c = &surface.points[3 * size_t(surface.triangles[3 * t + 2])];
     const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const double nrm[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    double nrm[3];
+    vec3::cross(u, w, nrm);
     const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
     for (int k = 0; k < 3; ++k) normals[3 * t + size_t(k)] = len > 0 ? float(nrm[k] / len) : 0.0f;
     const double g[3] = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};

@@ -2,6 +2,7 @@
 // creases and the corners.
 #include "quadrature.h"
 #include "random.h"
+#include "vec3.h"
 
 #include <algorithm>
 #include <cmath>
@@ -24,7 +25,8 @@ uint64_t stream_seed(uint64_t seed, uint64_t salt, uint64_t element) {
 double triangle_area(const double* a, const double* b, const double* c) {
   const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-  const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+  double n[3];
+  vec3::cross(u, v, n);
   return 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
 }
 

@@ -9,6 +9,7 @@
 
 #include "../delaunay/predicates.h"
 #include "aabb_tree.h"
+#include "vec3.h"
 
 namespace vtm {
 
@@ -18,18 +19,10 @@ namespace quality_detail {
 
 constexpr double kPi = 3.14159265358979323846;
 
-inline void sub(const double* a, const double* b, double* r) {
-  r[0] = a[0] - b[0];
-  r[1] = a[1] - b[1];
-  r[2] = a[2] - b[2];
-}
-inline void cross(const double* u, const double* v, double* r) {
-  r[0] = u[1] * v[2] - u[2] * v[1];
-  r[1] = u[2] * v[0] - u[0] * v[2];
-  r[2] = u[0] * v[1] - u[1] * v[0];
-}
-inline double dot(const double* u, const double* v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; }
-inline double norm(const double* u) { return std::sqrt(dot(u, u)); }
+using vec3::cross;
+using vec3::dot;
+using vec3::norm;
+using vec3::sub;
 
 // The outward facets of a positively oriented tet (v0, v1, v2, v3): facet k
 // is opposite vertex k, counterclockwise seen from outside.

@@ -12,6 +12,7 @@
 #include "parallel.h"
 #include "quality.h"
 #include "random.h"
+#include "vec3.h"
 
 namespace vtm {
 
@@ -349,7 +350,8 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
         const double* c = &points[3 * size_t(q[(k + 3) % 4])];
         const double* x = &points[3 * size_t(v)];
         const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-        double away[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+        double away[3];
+        vec3::cross(u, w, away);
         if ((x[0] - a[0]) * away[0] + (x[1] - a[1]) * away[1] + (x[2] - a[2]) * away[2] < 0)
           for (double& e : away) e = -e;
         const double len = std::sqrt(away[0] * away[0] + away[1] * away[1] + away[2] * away[2]);

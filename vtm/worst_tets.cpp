@@ -9,6 +9,7 @@
 
 #include "../delaunay/predicates.h"
 #include "quality.h"
+#include "vec3.h"
 
 namespace vtm {
 
@@ -227,7 +228,8 @@ class WorstTetRepair {
         const double *pa = point(a), *pb = point(b), *pc = point(c), *pk = point(q[k]);
         const double u[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
         const double w[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
-        double m[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+        double m[3];
+        vec3::cross(u, w, m);
         const double side = m[0] * (pk[0] - pa[0]) + m[1] * (pk[1] - pa[1]) + m[2] * (pk[2] - pa[2]);
         const double sign = side > 0 ? -1.0 : 1.0;
         for (int j = 0; j < 3; ++j) n[j] += sign * m[j];
