@@ -10,7 +10,7 @@
 
 namespace vtm {
 
-namespace {
+namespace extract_detail {
 
 using vtm_delaunay::Delaunay;
 using vtm_delaunay::kInfinite;
@@ -240,7 +240,7 @@ size_t peel_boundary_slivers(const Delaunay& dt, const std::vector<double>& poin
   return peeled;
 }
 
-}  // namespace
+}  // namespace extract_detail
 
 int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, const double* c, const double* d,
                        double threshold) {
@@ -258,7 +258,8 @@ int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, c
 // smallest first (ties by first tet). They are bits of parts thinner than
 // the tets, cut off from their part; the boundary repair leaves the pieces
 // vertex-disjoint, so dropping one keeps the boundary a closed 2-manifold.
-size_t drop_islands(const Delaunay& dt, std::vector<uint8_t>& keep, size_t components) {
+size_t drop_islands(const vtm_delaunay::Delaunay& dt, std::vector<uint8_t>& keep, size_t components) {
+  using namespace extract_detail;
   const uint32_t slots = uint32_t(keep.size());
   std::vector<uint32_t> piece(slots, vtm_delaunay::kNone);
   std::vector<std::pair<size_t, uint32_t>> sizes;  // (tets, first tet) per piece
@@ -303,9 +304,10 @@ size_t drop_islands(const Delaunay& dt, std::vector<uint8_t>& keep, size_t compo
   return dropped;
 }
 
-TetMesh extract_mesh(const Delaunay& dt, const std::vector<double>& points, const AabbTree& tree,
+TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points, const AabbTree& tree,
                      double threshold, ExtractStats* stats_out, std::vector<uint32_t>* source, int threads,
                      size_t components) {
+  using namespace extract_detail;
   ExtractStats stats;
   const uint32_t slots = uint32_t(dt.num_tet_slots());
   // The keep rule per tet, in parallel (each tet writes its own byte).

@@ -40,7 +40,7 @@ EdgeAdjacency edge_adjacency(const Surface& s) {
   return adj;
 }
 
-namespace {
+namespace features_detail {
 
 // detect_features without the filters; crease edges listed in `dropped`
 // (pairs a < b, sorted) are left out.
@@ -152,7 +152,7 @@ double polyline_length(const Surface& s, const Features& f, size_t p) {
   return length;
 }
 
-}  // namespace
+}  // namespace features_detail
 
 namespace features_detail {
 
@@ -296,6 +296,7 @@ Features detect_features(const Surface& s, double angle_degrees, double min_isol
 }
 
 Features detect_features(const Surface& s, const FeatureOptions& options) {
+  using namespace features_detail;
   const EdgeAdjacency adj = edge_adjacency(s);
   const double angle_degrees = options.angle_degrees;
   Features f = detect_creases(s, adj, angle_degrees, {});
@@ -307,7 +308,6 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
   // folds there by more than the angle over a patch about one target edge
   // wide, and by more than the bending its two sides already have.
   if (options.scale > 0) {
-    using namespace features_detail;
     const FaceFrames frames = face_frames(s, adj);
     // Candidate edges in adjacency numbering (f.edges is a sorted subset).
     std::vector<uint32_t> cand;

@@ -11,7 +11,7 @@
 
 namespace vtm {
 
-namespace {
+namespace improve_detail {
 
 constexpr uint32_t kNoVertex = std::numeric_limits<uint32_t>::max();
 constexpr int kRingLimit = 7;  // the dynamic programme's tables are sized for it
@@ -197,7 +197,7 @@ class Improver {
   bool remove_edge(uint32_t a, uint32_t b, const uint32_t* ts, int k, double mean) {
     // The link of ab: per tet the two other vertices (x, y), ordered so that
     // (a, b, x, y) is an even permutation of the positively oriented tet.
-    uint32_t link[kRingLimit][2];
+    uint32_t link[kRingLimit][2] = {};  // (all k rows set below; zeroed for the compiler)
     const int ref = refs_[ts[0]];
     double old_score = 0, old_min = 1;
     for (int i = 0; i < k; ++i) {
@@ -240,7 +240,7 @@ class Improver {
     // of a triangulation of ring[i..j] (its triangles coned to a and b).
     // A triangle (i, l, j) gives the tets (r_l, r_i, r_j, a), (r_i, r_l, r_j, b).
     constexpr double kInvalid = -std::numeric_limits<double>::infinity();
-    double best[kRingLimit][kRingLimit];
+    double best[kRingLimit][kRingLimit] = {};  // (rows 0..k-1 set below)
     int split[kRingLimit][kRingLimit];
     for (int i = 0; i < k; ++i)
       for (int j = 0; j < k; ++j) best[i][j] = j - i < 2 ? 0.0 : kInvalid, split[i][j] = -1;
@@ -398,7 +398,7 @@ class Improver {
   std::vector<uint32_t> tri_first_, tri_of_;  // vertex -> boundary triangles
 };
 
-}  // namespace
+}  // namespace improve_detail
 
 double mean_star_edge(const std::vector<double>& points, const std::vector<uint32_t>& tets,
                       const uint32_t* incident, size_t count, uint32_t v) {
@@ -416,6 +416,7 @@ double mean_star_edge(const std::vector<double>& points, const std::vector<uint3
 
 ImproveStats improve_mesh(TetMesh& mesh, const std::vector<VertexFreedom>& freedom, const AabbTree* tree,
                           const ImproveOptions& options) {
+  using namespace improve_detail;
   if (freedom.size() != mesh.num_vertices())
     throw Error(Error::Code::Internal, "improve_mesh: one freedom per vertex expected");
   return Improver(mesh, freedom, tree, options).run();

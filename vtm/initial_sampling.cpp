@@ -8,17 +8,18 @@
 
 namespace vtm {
 
-namespace {
+namespace initial_sampling_detail {
 
 double unit(uint64_t& state) {  // uniform in [0, 1)
   state = splitmix64(state);
   return double(state >> 11) * (1.0 / 9007199254740992.0);
 }
 
-}  // namespace
+}  // namespace initial_sampling_detail
 
 std::vector<double> initial_sampling(const SizingGrid& field, size_t n, uint64_t seed,
                                      const std::function<bool(const double*)>& inside) {
+  using namespace initial_sampling_detail;
   const GridSpec& g = field.grid;
   const double dv = g.h * g.h * g.h;
   double total = 0;

@@ -15,7 +15,7 @@
 
 namespace vtm {
 
-namespace {
+namespace lfs_detail {
 
 using vtm_delaunay::kInfinite;
 using vtm_delaunay::kNone;
@@ -54,7 +54,7 @@ bool reliable_circumcenter(const double* a, const double* b, const double* c, co
   return std::isfinite(out[0]) && std::isfinite(out[1]) && std::isfinite(out[2]);
 }
 
-}  // namespace
+}  // namespace lfs_detail
 
 // Named (not anonymous) because LocalFeatureSize::Tree holds them.
 namespace lfs_detail {
@@ -76,6 +76,7 @@ using PoleTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adapto
 
 std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double* xyz,
                                   const std::function<bool(const uint32_t*)>& keep) {
+  using namespace lfs_detail;
   const size_t nv = dt.num_vertices();
   const uint32_t slots = uint32_t(dt.num_tet_slots());
   auto P = [&](uint32_t v) { return xyz + 3 * size_t(v); };
@@ -241,7 +242,7 @@ void LocalFeatureSize::evaluate(const double* xyz, size_t n, double* out, int th
   });
 }
 
-namespace {
+namespace lfs_detail {
 
 // The control samples for given per-triangle spacings (kInf = none), with
 // the ranges that say which samples belong to which edge and triangle.
@@ -445,9 +446,10 @@ class CreaseSheets {
   std::vector<double> unit_normal_;
 };
 
-}  // namespace
+}  // namespace lfs_detail
 
 void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
+  using namespace lfs_detail;
   const size_t nt = s.num_triangles(), nv = s.num_vertices();
   double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
   for (size_t i = 0; i < nv; ++i)

@@ -24,7 +24,7 @@
 
 namespace vtm {
 
-namespace {
+namespace mesher_detail {
 
 // Nodes of the sizing grid per requested vertex: enough for the error
 // diffusion to spread points smoothly, with a floor and a memory cap (the
@@ -150,7 +150,7 @@ double median_of(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-}  // namespace
+}  // namespace mesher_detail
 
 std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree) {
   std::vector<uint8_t> flags(g.num_nodes());
@@ -166,6 +166,7 @@ std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree) {
 }
 
 double feature_scale(const SurfaceReport& report, const Options& options) {
+  using namespace mesher_detail;
   if (options.edge_length > 0) return options.edge_length;
   const double volume = std::fabs(report.volume);
   if (!(volume > 0) || options.vertices == 0) return 0;
@@ -173,6 +174,7 @@ double feature_scale(const SurfaceReport& report, const Options& options) {
 }
 
 Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info, bool with_lfs) {
+  using namespace mesher_detail;
   Domain d;
   d.surface = input;
   SurfaceCheckOptions check;
@@ -203,6 +205,7 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
 }
 
 SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, MeshInfo& info) {
+  using namespace mesher_detail;
   const GridSpec grid = make_grid(d.report.lo, d.report.hi,
                                   std::max(kGridMinNodes, kGridNodesPerVertex * budget),
                                   std::max(options.max_grid_nodes, size_t(4 * 4 * 4)));
@@ -241,6 +244,7 @@ SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, 
 }
 
 TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
+  using namespace mesher_detail;
   check_options(options);
   MeshInfo info;
   Clock clock(info);

@@ -15,7 +15,7 @@
 
 namespace vtm {
 
-namespace {
+namespace odt_detail {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -227,7 +227,7 @@ std::vector<uint32_t> plan_teleport(const vtm_delaunay::Delaunay& dt, const std:
   return plan;
 }
 
-}  // namespace
+}  // namespace odt_detail
 
 OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, const AabbTree& tree,
                               std::vector<double> crease_segments, const std::vector<float>& triangle_normals) {
@@ -261,6 +261,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
                                    const SizingFunction& mu, const OdtOptions& options,
                                    vtm_delaunay::Delaunay& dt, std::vector<uint8_t>* kinds,
                                    std::vector<uint32_t>* sample_owners) {
+  using namespace odt_detail;
   using clock = std::chrono::steady_clock;
   const size_t n = points.size() / 3;
   std::vector<OdtIteration> record;
@@ -729,6 +730,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
 
 std::vector<double> refinement_sites(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
                                      const SizingFunction& mu, const AabbTree& tree, size_t count) {
+  using namespace odt_detail;
   std::vector<std::pair<double, uint32_t>> ranked;
   std::vector<double> centers(3 * size_t(dt.num_tet_slots()));
   const uint32_t slots = uint32_t(dt.num_tet_slots());

@@ -52,7 +52,7 @@ uint32_t adler32(const uint8_t* data, size_t n, uint32_t adler) {
   return (b << 16) | a;
 }
 
-namespace {
+namespace png_detail {
 
 void put32(std::string& out, uint32_t v) {
   out += char(v >> 24);
@@ -70,9 +70,10 @@ void chunk(std::string& out, const char type[4], const std::string& data) {
   put32(out, crc32(reinterpret_cast<const uint8_t*>(out.data() + start), out.size() - start));
 }
 
-}  // namespace
+}  // namespace png_detail
 
 std::string encode_png(const RgbImage& image) {
+  using namespace png_detail;
   const int w = image.width, h = image.height;
   if (w <= 0 || h <= 0 || image.rgb.size() != 3 * size_t(w) * size_t(h))
     throw Error(Error::Code::Usage, "png: the image is empty or its pixels do not match its size");

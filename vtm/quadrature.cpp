@@ -9,7 +9,7 @@
 
 namespace vtm {
 
-namespace {
+namespace quadrature_detail {
 
 using SampleRng = SplitMix64;
 
@@ -76,10 +76,11 @@ void sample_triangle(const double* a, const double* b, const double* c, size_t m
   }
 }
 
-}  // namespace
+}  // namespace quadrature_detail
 
 QuadratureCounts default_quadrature_counts(const Surface& s, const Features& features, size_t budget,
                                            double boundary_vertices) {
+  using namespace quadrature_detail;
   QuadratureCounts counts;
   // The paper's 100 per vertex at 1K vertices; beyond, the boundary
   // vertices (which the samples serve) grow as N^(2/3), and so do the samples.
@@ -99,6 +100,7 @@ QuadratureCounts default_quadrature_counts(const Surface& s, const Features& fea
 
 Quadrature make_quadrature(const Surface& s, const Features& features, const QuadratureCounts& counts,
                            uint64_t seed) {
+  using namespace quadrature_detail;
   Quadrature q;
   const size_t nt = s.num_triangles();
   auto P = [&](uint32_t v) { return &s.points[3 * size_t(v)]; };

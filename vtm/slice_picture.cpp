@@ -14,7 +14,7 @@
 
 namespace vtm {
 
-namespace {
+namespace slice_picture_detail {
 
 void plane_axes(int axis, int& u, int& v) {
   if (axis < 0 || axis > 2) throw Error(Error::Code::Usage, "slice: the axis must be x, y or z");
@@ -32,9 +32,10 @@ const Rgb kOutside = {235, 235, 235};
 const Rgb kWhite = {255, 255, 255};
 const Rgb kBlack = {0, 0, 0};
 
-}  // namespace
+}  // namespace slice_picture_detail
 
 std::vector<std::vector<double>> plane_trace(const Surface& s, int axis, double value) {
+  using namespace slice_picture_detail;
   int ua, va;
   plane_axes(axis, ua, va);
   const size_t nt = s.num_triangles();
@@ -142,6 +143,7 @@ std::vector<std::vector<double>> plane_trace(const Surface& s, int axis, double 
 }
 
 SliceField make_slice(const SizingGrid& field, const Surface& surface, int axis, double value) {
+  using namespace slice_picture_detail;
   SliceField sl;
   plane_axes(axis, sl.u_axis, sl.v_axis);
   sl.axis = axis;
@@ -203,7 +205,7 @@ Rgb slice_colour(const SliceField& sl, double mu) {
   return colour_map((mu - lo) / (hi - lo));
 }
 
-namespace {
+namespace slice_picture_detail {
 
 const char* axis_name(int a) { return a == 0 ? "x" : a == 1 ? "y" : "z"; }
 
@@ -233,9 +235,10 @@ void to_page(const SliceField& sl, const Layout& L, double u, double v, double& 
   y = L.top + ((sl.v0 + (sl.nv - 0.5) * sl.h) - v) / sl.h * L.cell;
 }
 
-}  // namespace
+}  // namespace slice_picture_detail
 
 std::string slice_svg(const SliceField& sl, const std::string& title) {
+  using namespace slice_picture_detail;
   const double cell = std::max(0.5, std::floor(100 * 560.0 / std::max(sl.nu, sl.nv)) / 100);
   const Layout L = layout(sl, cell);
   SvgWriter svg(L.width, L.height, 2);
@@ -286,7 +289,7 @@ std::string slice_svg(const SliceField& sl, const std::string& title) {
   return svg.str();
 }
 
-namespace {
+namespace slice_picture_detail {
 
 // 5x7 glyphs, one row per byte, bit 4 the leftmost pixel.
 struct Glyph {
@@ -359,9 +362,10 @@ class Canvas {
   RgbImage& im_;
 };
 
-}  // namespace
+}  // namespace slice_picture_detail
 
 RgbImage slice_image(const SliceField& sl, const std::string& title, int ppc) {
+  using namespace slice_picture_detail;
   if (ppc < 1 || ppc > 64) throw Error(Error::Code::Usage, "slice: pixels per cell must be in 1..64");
   if (sl.nu <= 0 || sl.nv <= 0) throw Error(Error::Code::Usage, "slice: the slice is empty");
   const Layout L = layout(sl, ppc);

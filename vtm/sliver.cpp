@@ -16,7 +16,7 @@
 
 namespace vtm {
 
-namespace {
+namespace sliver_detail {
 
 class Remover {
  public:
@@ -278,11 +278,12 @@ struct Attempt {
   std::vector<uint32_t> ring;  // the moving vertex's 2-ring
 };
 
-}  // namespace
+}  // namespace sliver_detail
 
 SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_t>& kinds,
                            vtm_delaunay::Delaunay& dt, const AabbTree& tree, const SizingFunction& mu,
                            double edge_scale, const SliverOptions& options) {
+  using namespace sliver_detail;
   SliverStats stats;
   if (!(edge_scale > 0) || kinds.size() != points.size() / 3) return stats;
   VertexGraph graph;
