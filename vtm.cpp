@@ -47,7 +47,8 @@ void mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& T
           Eigen::MatrixXi& TT, Eigen::MatrixXi* TF, const Options& options, MeshInfo* info) {
   if (V.cols() != 3 || F.cols() != 3)
     throw Error(Error::Code::BadInput, "mesh: V and F must have 3 columns (got " +
-                                           std::to_string(V.cols()) + " and " + std::to_string(F.cols()) + ")");
+                                           std::to_string(V.cols()) + " and " +
+                                           std::to_string(F.cols()) + ")");
   Surface s;
   s.points.resize(size_t(V.rows()) * 3);
   for (Eigen::Index i = 0; i < V.rows(); ++i)
@@ -57,8 +58,9 @@ void mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& T
     for (int k = 0; k < 3; ++k) {
       const int v = F(i, k);
       if (v < 0 || v >= V.rows())
-        throw Error(Error::Code::BadInput, "mesh: F(" + std::to_string(i) + ", " + std::to_string(k) +
-                                               ") = " + std::to_string(v) + " is not a row of V");
+        throw Error(Error::Code::BadInput, "mesh: F(" + std::to_string(i) + ", " +
+                                               std::to_string(k) + ") = " + std::to_string(v) +
+                                               " is not a row of V");
       s.triangles[3 * size_t(i) + size_t(k)] = uint32_t(v);
     }
   const TetMesh m = mesh(s, options, info);

@@ -48,8 +48,8 @@ class Error : public std::runtime_error {
 // counterclockwise seen from outside the domain once the surface has been
 // validated (see read_surface).
 struct Surface {
-  std::vector<double> points;      // 3 per vertex: x, y, z
-  std::vector<uint32_t> triangles; // 3 per triangle
+  std::vector<double> points;       // 3 per vertex: x, y, z
+  std::vector<uint32_t> triangles;  // 3 per triangle
 
   size_t num_vertices() const { return points.size() / 3; }
   size_t num_triangles() const { return triangles.size() / 3; }
@@ -81,11 +81,11 @@ Surface flipped(Surface s);
 
 // A tetrahedral mesh in flat arrays, 0-based indices.
 struct TetMesh {
-  std::vector<double> points;          // 3 per vertex: x, y, z
-  std::vector<uint32_t> tets;          // 4 per tet, positively oriented
-  std::vector<uint32_t> triangles;     // 3 per boundary triangle (may be empty)
-  std::vector<int> triangle_refs;      // one per triangle, or empty (all 0)
-  std::vector<int> tet_refs;           // one per tet, or empty (all 0)
+  std::vector<double> points;       // 3 per vertex: x, y, z
+  std::vector<uint32_t> tets;       // 4 per tet, positively oriented
+  std::vector<uint32_t> triangles;  // 3 per boundary triangle (may be empty)
+  std::vector<int> triangle_refs;   // one per triangle, or empty (all 0)
+  std::vector<int> tet_refs;        // one per tet, or empty (all 0)
 
   size_t num_vertices() const { return points.size() / 3; }
   size_t num_tets() const { return tets.size() / 4; }
@@ -204,15 +204,16 @@ struct Options {
 
 // What vtm::mesh reports to the progress callback.
 struct Progress {
-  const char* phase = "";  // "surface", "sizing", "sampling", "optimise", "slivers", "extract", "improve"
-  int iteration = 0;       // in "optimise": from 1
-  int iterations = 0;      // the cap
-  double max_move = 0;     // in "optimise": the largest move / target edge length
+  const char* phase =
+      "";  // "surface", "sizing", "sampling", "optimise", "slivers", "extract", "improve"
+  int iteration = 0;    // in "optimise": from 1
+  int iterations = 0;   // the cap
+  double max_move = 0;  // in "optimise": the largest move / target edge length
 };
 
 // Figures of one run, for reports.
 struct MeshInfo {
-  std::vector<std::string> repairs;       // what was fixed in the input
+  std::vector<std::string> repairs;  // what was fixed in the input
   size_t crease_edges = 0, corners = 0;
   // Edges sharp between their two triangles (crease_edges of them are kept:
   // the others are not sharp at the mesh's scale, or short and isolated),
@@ -221,23 +222,24 @@ struct MeshInfo {
   double feature_scale = 0;
   size_t surface_samples = 0, crease_samples = 0;
   double lfs_min = 0, lfs_median = 0, lfs_max = 0;  // 0 when uniform (K = 0: not needed)
-  int grid[3] = {0, 0, 0};                // sizing grid nodes
-  double edge_scale = 0;                  // target edge length = edge_scale * mu(x)
-  int iterations = 0;                     // optimisation iterations run
-  bool refinement = false;                // the refinement schedule was used (Options::refinement)
+  int grid[3] = {0, 0, 0};                          // sizing grid nodes
+  double edge_scale = 0;                            // target edge length = edge_scale * mu(x)
+  int iterations = 0;                               // optimisation iterations run
+  bool refinement = false;  // the refinement schedule was used (Options::refinement)
   // The optimisation's time split, summed over its iterations. On two
   // threads or more the Delaunay is built while the vertex updates are
   // computed, so the three add up to more than the optimisation's time.
   double seconds_delaunay = 0, seconds_quadrature = 0, seconds_update = 0;
-  double last_move = 0;                   // largest relative move of the last one
-  int selective_from = 0;                 // first selective iteration (0: none)
-  size_t teleported = 0;                  // vertices teleported, all rounds
-  size_t captures_refused = 0;            // interior vertices kept interior by capture_area, summed over iterations
-  size_t late_captures = 0;               // interior vertices turned boundary in the final stage after balancing
+  double last_move = 0;    // largest relative move of the last one
+  int selective_from = 0;  // first selective iteration (0: none)
+  size_t teleported = 0;   // vertices teleported, all rounds
+  size_t captures_refused =
+      0;  // interior vertices kept interior by capture_area, summed over iterations
+  size_t late_captures = 0;  // interior vertices turned boundary in the final stage after balancing
   size_t vertex_updates = 0, sample_walks = 0;  // work done, summed over iterations
-  size_t dropped_vertices = 0;            // unused after extraction (or peeled off by the quality floor)
-  size_t refilled_vertices = 0;           // put back inside for the budget, at refinement sites
-  size_t islands_dropped = 0;             // tiny pieces cut off thin parts, dropped by the extraction
+  size_t dropped_vertices = 0;   // unused after extraction (or peeled off by the quality floor)
+  size_t refilled_vertices = 0;  // put back inside for the budget, at refinement sites
+  size_t islands_dropped = 0;    // tiny pieces cut off thin parts, dropped by the extraction
   size_t slivers_before = 0, slivers_after = 0, sliver_moves = 0;  // sliver removal
   size_t improve_flips = 0, improve_moves = 0;  // mesh improvement: edge removals, vertex moves
   // The quality floor after the improvement: tets below radius ratio 0.25
@@ -245,7 +247,8 @@ struct MeshInfo {
   // peeled off and vertex moves of their worst-tet smoothing.
   size_t volume_moves = 0;  // surface vertices moved off the surface by the chord gap (volume fit)
   // Crease and corner vertices of bad tets that gave up their feature.
-  size_t bad_tets_before = 0, bad_tets_after = 0, peeled_tets = 0, floor_moves = 0, features_released = 0;
+  size_t bad_tets_before = 0, bad_tets_after = 0, peeled_tets = 0, floor_moves = 0,
+         features_released = 0;
   std::vector<std::pair<std::string, double>> seconds;  // per phase, in order
   // What the user should know about the result (the CLI prints them as
   // "warning: ..."): a volume more than 2% off the input's enclosed volume,
@@ -401,6 +404,7 @@ struct QualityOptions {
   bool triangles_must_be_boundary = true;
 };
 // quality_report with options; the two-argument form uses QualityOptions().
-QualityReport quality_report(const TetMesh& mesh, const Surface* input, const QualityOptions& options);
+QualityReport quality_report(const TetMesh& mesh, const Surface* input,
+                             const QualityOptions& options);
 
 }  // namespace vtm

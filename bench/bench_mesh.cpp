@@ -158,11 +158,11 @@ void row(const char* label, const std::string& a, const std::string& b) {
 
 struct Model {
   const char* name;
-  std::string path;     // empty for the generated torus until written
+  std::string path;  // empty for the generated torus until written
   size_t n;
   double gradation;
   bool cgal_features;
-  const char* sizing;   // as printed
+  const char* sizing;  // as printed
 };
 
 struct Summary {
@@ -181,7 +181,8 @@ void print_model(const Model& m, const Summary& s, const Tuned* tuned, bool no_c
               g_cgal_graded && m.gradation > 0 ? graded : m.sizing);
   if (s.has_vtm && !v.ok) std::printf("  vtm FAILED: %s\n", v.error);
   if (s.has_cgal && !c.ok) std::printf("  CGAL FAILED: %s\n", c.error);
-  if (!no_cgal && tuned && !tuned->ok) std::printf("  CGAL size search FAILED: %s\n", tuned->error.c_str());
+  if (!no_cgal && tuned && !tuned->ok)
+    std::printf("  CGAL size search FAILED: %s\n", tuned->error.c_str());
   auto V = [&](const char* f, double x) { return hv ? fmt(f, x) : std::string("-"); };
   auto C = [&](const char* f, double x) { return hc ? fmt(f, x) : std::string("-"); };
   row("", "vtm", no_cgal ? "" : "CGAL");
@@ -218,15 +219,21 @@ void print_model(const Model& m, const Summary& s, const Tuned* tuned, bool no_c
   if (hv && v.problems > 0) std::printf("  vtm first problem: %s\n", v.first_problem);
   if (hc && c.problems > 0) std::printf("  CGAL first problem: %s\n", c.first_problem);
   if (hv)
-    std::printf("  vtm: %.0f crease edges, %.0f corners, %.0f vertices dropped by the extraction, last move %.3g\n",
-                v.crease_edges, v.corners, v.dropped, v.last_move);
+    std::printf(
+        "  vtm: %.0f crease edges, %.0f corners, %.0f vertices dropped by the extraction, last "
+        "move %.3g\n",
+        v.crease_edges, v.corners, v.dropped, v.last_move);
   if (hc) {
-    std::printf("  CGAL: s = %.6g = cell_size = facet_size, edge_size = %.6g, facet_distance = %.6g,%s %s, %s\n",
-                c.size, g_cgal.edge * c.size, g_cgal.distance * c.size, g_cgal.manifold ? " manifold()," : "",
-                m.cgal_features ? "detect_features(20)" : "no feature detection",
-                m.gradation > 0 ? (g_cgal_graded ? "graded: sizes times vtm's mu(x) / mu_ref (--cgal-graded)"
-                                                 : "uniform (no analogue of vtm's K)")
-                                : "uniform");
+    std::printf(
+        "  CGAL: s = %.6g = cell_size = facet_size, edge_size = %.6g, facet_distance = %.6g,%s %s, "
+        "%s\n",
+        c.size, g_cgal.edge * c.size, g_cgal.distance * c.size,
+        g_cgal.manifold ? " manifold()," : "",
+        m.cgal_features ? "detect_features(20)" : "no feature detection",
+        m.gradation > 0
+            ? (g_cgal_graded ? "graded: sizes times vtm's mu(x) / mu_ref (--cgal-graded)"
+                             : "uniform (no analogue of vtm's K)")
+            : "uniform");
     std::printf("  CGAL optimisers: %s\n", c.codes);
   }
   if (tuned && tuned->ok) {
@@ -235,12 +242,17 @@ void print_model(const Model& m, const Summary& s, const Tuned* tuned, bool no_c
     std::printf("\n");
   }
   if (hv && hc)
-    std::printf("  ratios: CGAL/vtm time %.2f (cpu %.2f), CGAL/vtm memory %.2f, min rr vtm-CGAL %+.4f, mean rr vtm-CGAL %+.4f\n",
-                c.total / v.total, c.cpu / v.cpu, c.peak_mb / v.peak_mb, v.rr_min - c.rr_min, v.rr_mean - c.rr_mean);
+    std::printf(
+        "  ratios: CGAL/vtm time %.2f (cpu %.2f), CGAL/vtm memory %.2f, min rr vtm-CGAL %+.4f, "
+        "mean rr vtm-CGAL %+.4f\n",
+        c.total / v.total, c.cpu / v.cpu, c.peak_mb / v.peak_mb, v.rr_min - c.rr_min,
+        v.rr_mean - c.rr_mean);
 }
 
 void print_summary(const std::vector<Summary>& all, bool no_cgal) {
-  std::printf("\n== summary (radius ratio min/mean, dihedral min/max in degrees, surface distance mean/max %% of the diagonal)\n");
+  std::printf(
+      "\n== summary (radius ratio min/mean, dihedral min/max in degrees, surface distance mean/max "
+      "%% of the diagonal)\n");
   std::printf("%-8s %-4s %7s %8s %13s %13s %5s %4s %15s %8s %8s\n", "model", "who", "verts", "tets",
               "rr min/mean", "dih min/max", "sliv", "bad", "dist mean/max", "time s", "peak MB");
   auto line = [](const std::string& name, const char* who, const Run& r) {
@@ -248,21 +260,23 @@ void print_summary(const std::vector<Summary>& all, bool no_cgal) {
       std::printf("%-8s %-4s FAILED: %s\n", name.c_str(), who, r.error);
       return;
     }
-    std::printf("%-8s %-4s %7.0f %8.0f %6.4f/%6.4f %6.2f/%6.2f %5.0f %4.0f %7.4f/%7.4f %8.3f %8.1f\n",
-                name.c_str(), who, r.vertices, r.tets, r.rr_min, r.rr_mean, r.dih_min, r.dih_max,
-                r.slivers, r.problems, r.dist_mean, r.dist_max, r.total, r.peak_mb);
+    std::printf(
+        "%-8s %-4s %7.0f %8.0f %6.4f/%6.4f %6.2f/%6.2f %5.0f %4.0f %7.4f/%7.4f %8.3f %8.1f\n",
+        name.c_str(), who, r.vertices, r.tets, r.rr_min, r.rr_mean, r.dih_min, r.dih_max, r.slivers,
+        r.problems, r.dist_mean, r.dist_max, r.total, r.peak_mb);
   };
   for (const Summary& s : all) {
     if (s.has_vtm) line(s.name, "vtm", s.vtm);
     if (s.has_cgal) line(s.name, "CGAL", s.cgal);
   }
   if (no_cgal) return;
-  std::printf("\n%-8s %12s %12s %12s %16s %16s\n", "model", "CGAL/vtm t", "CGAL/vtm cpu", "CGAL/vtm mem",
-              "min rr vtm-CGAL", "mean rr vtm-CGAL");
+  std::printf("\n%-8s %12s %12s %12s %16s %16s\n", "model", "CGAL/vtm t", "CGAL/vtm cpu",
+              "CGAL/vtm mem", "min rr vtm-CGAL", "mean rr vtm-CGAL");
   for (const Summary& s : all)
     if (s.has_vtm && s.has_cgal && s.vtm.ok && s.cgal.ok)
-      std::printf("%-8s %12.2f %12.2f %12.2f %+16.4f %+16.4f\n", s.name.c_str(), s.cgal.total / s.vtm.total,
-                  s.cgal.cpu / s.vtm.cpu, s.cgal.peak_mb / s.vtm.peak_mb, s.vtm.rr_min - s.cgal.rr_min,
+      std::printf("%-8s %12.2f %12.2f %12.2f %+16.4f %+16.4f\n", s.name.c_str(),
+                  s.cgal.total / s.vtm.total, s.cgal.cpu / s.vtm.cpu,
+                  s.cgal.peak_mb / s.vtm.peak_mb, s.vtm.rr_min - s.cgal.rr_min,
                   s.vtm.rr_mean - s.cgal.rr_mean);
 }
 
@@ -270,7 +284,8 @@ void print_summary(const std::vector<Summary>& all, bool no_cgal) {
   std::fprintf(stderr,
                "bench_mesh: %s\n"
                "usage: bench_mesh [--models DIR] [--only torus|fandisk|joint|bunny00] [--quick]\n"
-               "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] [--cgal-manifold] [--cgal-graded]\n"
+               "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] "
+               "[--cgal-manifold] [--cgal-graded]\n"
                "                  [--scale [--scale-max N]] [--tricks]\n",
                msg);
   std::exit(64);
@@ -295,11 +310,13 @@ int run_scale(const std::string& dir, double max_n, int repeat) {
     std::printf("bench_mesh --scale: %s is absent, nothing to do\n", path.c_str());
     return 0;
   }
-  std::printf("== scale: vtm on %s, K = 1, median of %d run(s); per-iteration seconds of the optimisation\n",
-              path.c_str(), repeat);
-  std::printf("%8s %8s %9s %5s %9s %9s %9s %9s %9s %9s %9s %9s %8s %8s %13s\n", "N", "verts", "tets", "iter",
-              "dt/it", "quad/it", "upd/it", "optimise", "extract", "improve", "other", "total", "cpu", "peak MB",
-              "rr min/mean");
+  std::printf(
+      "== scale: vtm on %s, K = 1, median of %d run(s); per-iteration seconds of the "
+      "optimisation\n",
+      path.c_str(), repeat);
+  std::printf("%8s %8s %9s %5s %9s %9s %9s %9s %9s %9s %9s %9s %8s %8s %13s\n", "N", "verts",
+              "tets", "iter", "dt/it", "quad/it", "upd/it", "optimise", "extract", "improve",
+              "other", "total", "cpu", "peak MB", "rr min/mean");
   bool failed = false;
   for (double nd = 1e3; nd <= max_n * 1.0000001; nd *= 10) {
     const size_t n = size_t(std::llround(nd));
@@ -314,17 +331,20 @@ int run_scale(const std::string& dir, double max_n, int repeat) {
     }
     const double it = std::max(1, r.iterations);
     const double opt = r.phase("optimise"), ext = r.phase("extract"), imp = r.phase("improve");
-    std::printf("%8zu %8.0f %9.0f %5d %9.4f %9.4f %9.4f %9.3f %9.3f %9.3f %9.3f %9.3f %8.3f %8.1f %6.4f/%6.4f\n",
-                n, r.vertices, r.tets, r.iterations, r.sec_delaunay / it, r.sec_quadrature / it,
-                r.sec_update / it, opt, ext, imp, r.total - opt - ext - imp, r.total, r.cpu, r.peak_mb, r.rr_min,
-                r.rr_mean);
+    std::printf(
+        "%8zu %8.0f %9.0f %5d %9.4f %9.4f %9.4f %9.3f %9.3f %9.3f %9.3f %9.3f %8.3f %8.1f "
+        "%6.4f/%6.4f\n",
+        n, r.vertices, r.tets, r.iterations, r.sec_delaunay / it, r.sec_quadrature / it,
+        r.sec_update / it, opt, ext, imp, r.total - opt - ext - imp, r.total, r.cpu, r.peak_mb,
+        r.rr_min, r.rr_mean);
     std::fflush(stdout);
   }
-  std::printf("(dt/it, quad/it, upd/it: the optimisation's Delaunay, quadrature and vertex-update seconds\n"
-              " per iteration, the Delaunay overlapping the vertex updates on 2+ threads;\n"
-              " optimise, extract and improve: the phases' totals; other: read, surface,\n"
-              " sizing, sampling and sliver removal; total: wall seconds from reading the file to the\n"
-              " final mesh)\n");
+  std::printf(
+      "(dt/it, quad/it, upd/it: the optimisation's Delaunay, quadrature and vertex-update seconds\n"
+      " per iteration, the Delaunay overlapping the vertex updates on 2+ threads;\n"
+      " optimise, extract and improve: the phases' totals; other: read, surface,\n"
+      " sizing, sampling and sliver removal; total: wall seconds from reading the file to the\n"
+      " final mesh)\n");
   return failed ? 70 : 0;
 }
 
@@ -338,13 +358,15 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
   };
   const std::vector<Variant> variants = {
       {"defaults", {}},
-      {"refinement always", [](vtm::Options& o) { o.refinement = vtm::Options::Refinement::always; }},
+      {"refinement always",
+       [](vtm::Options& o) { o.refinement = vtm::Options::Refinement::always; }},
       {"refinement never", [](vtm::Options& o) { o.refinement = vtm::Options::Refinement::never; }},
       {"+ selective 0.02", [](vtm::Options& o) { o.selective_move = 0.02; }},
       {"+ sliver removal", [](vtm::Options& o) { o.sliver_removal = true; }},
       {"no improvement", [](vtm::Options& o) { o.improvement = false; }},
       {"no over-relaxation", [](vtm::Options& o) { o.over_relaxation = 1; }},
-      {"paper update, 50 it", [](vtm::Options& o) {
+      {"paper update, 50 it",
+       [](vtm::Options& o) {
          o.over_relaxation = 1;
          o.iterations = 50;
        }},
@@ -352,10 +374,11 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
       {"+ teleport every 5", [](vtm::Options& o) { o.teleport_every = 5; }},
       {"1 thread", [](vtm::Options& o) { o.threads = 1; }},
   };
-  std::printf("bench_mesh --tricks: vtm %s, one trick changed at a time; median of %d run(s)\n", vtm::version(),
-              repeat);
-  std::printf("%-8s %-20s %13s %7s %7s %9s %8s %8s %8s %8s %7s\n", "model", "variant", "rr min/mean", "dih min",
-              "<0.25", "dist %", "optimise", "slivers", "improve", "total", "/dflt");
+  std::printf("bench_mesh --tricks: vtm %s, one trick changed at a time; median of %d run(s)\n",
+              vtm::version(), repeat);
+  std::printf("%-8s %-20s %13s %7s %7s %9s %8s %8s %8s %8s %7s\n", "model", "variant",
+              "rr min/mean", "dih min", "<0.25", "dist %", "optimise", "slivers", "improve",
+              "total", "/dflt");
   bool failed = false;
   for (const Model& m : models) {
     if (!only.empty() && only != m.name) continue;
@@ -367,7 +390,8 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
     for (const Variant& v : variants) {
       std::vector<Run> runs;
       for (int k = 0; k < repeat; ++k)
-        runs.push_back(in_child([&](Run& r) { run_vtm(m.path, m.n, m.gradation, true, r, v.tweak); }));
+        runs.push_back(
+            in_child([&](Run& r) { run_vtm(m.path, m.n, m.gradation, true, r, v.tweak); }));
       const Run r = combine(runs);
       if (!r.ok) {
         std::printf("%-8s %-20s FAILED: %s\n", m.name, v.name, r.error);
@@ -375,15 +399,17 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
         continue;
       }
       if (base == 0) base = r.total;
-      std::printf("%-8s %-20s %6.3f/%6.4f %7.2f %7.0f %9.4f %8.3f %8.3f %8.3f %8.3f %7.2f%s\n", m.name, v.name,
-                  r.rr_min, r.rr_mean, r.dih_min, r.slivers, r.dist_mean, r.phase("optimise"), r.phase("slivers"),
-                  r.phase("improve"), r.total,
+      std::printf("%-8s %-20s %6.3f/%6.4f %7.2f %7.0f %9.4f %8.3f %8.3f %8.3f %8.3f %7.2f%s\n",
+                  m.name, v.name, r.rr_min, r.rr_mean, r.dih_min, r.slivers, r.dist_mean,
+                  r.phase("optimise"), r.phase("slivers"), r.phase("improve"), r.total,
                   r.total / base, r.problems > 0 ? "  INVALID" : "");
     }
   }
-  std::printf("(total: wall seconds from reading the file to the final mesh; /dflt: total over the\n"
-              " defaults' total; <0.25: tets with radius ratio below 0.25; dist: mean distance between the\n"
-              " mesh boundary and the input, %% of the bounding-box diagonal)\n");
+  std::printf(
+      "(total: wall seconds from reading the file to the final mesh; /dflt: total over the\n"
+      " defaults' total; <0.25: tets with radius ratio below 0.25; dist: mean distance between "
+      "the\n"
+      " mesh boundary and the input, %% of the bounding-box diagonal)\n");
   return failed ? 70 : 0;
 }
 
@@ -400,26 +426,35 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc) usage((a + " needs a value").c_str());
       return argv[++i];
     };
-    if (a == "--models") dir = value();
-    else if (a == "--only") only = value();
-    else if (a == "--quick") quick = true;
-    else if (a == "--no-cgal") no_cgal = true;
-    else if (a == "--scale") scale = true;
-    else if (a == "--tricks") tricks = true;
-    else if (a == "--cgal-manifold") g_cgal.manifold = true;
-    else if (a == "--cgal-graded") g_cgal_graded = true;
+    if (a == "--models")
+      dir = value();
+    else if (a == "--only")
+      only = value();
+    else if (a == "--quick")
+      quick = true;
+    else if (a == "--no-cgal")
+      no_cgal = true;
+    else if (a == "--scale")
+      scale = true;
+    else if (a == "--tricks")
+      tricks = true;
+    else if (a == "--cgal-manifold")
+      g_cgal.manifold = true;
+    else if (a == "--cgal-graded")
+      g_cgal_graded = true;
     else if (a == "--cgal-edge" || a == "--cgal-distance") {
       const std::string v = value();
       char* end = nullptr;
       const double x = std::strtod(v.c_str(), &end);
-      if (*end || !(x > 0 && x <= 10)) usage((a + " wants a number in (0, 10], not '" + v + "'").c_str());
+      if (*end || !(x > 0 && x <= 10))
+        usage((a + " wants a number in (0, 10], not '" + v + "'").c_str());
       (a == "--cgal-edge" ? g_cgal.edge : g_cgal.distance) = x;
-    }
-    else if (a == "--repeat") {
+    } else if (a == "--repeat") {
       const std::string v = value();
       char* end = nullptr;
       const long r = std::strtol(v.c_str(), &end, 10);
-      if (*end || r < 1 || r > 100) usage(("--repeat wants an integer in [1, 100], not '" + v + "'").c_str());
+      if (*end || r < 1 || r > 100)
+        usage(("--repeat wants an integer in [1, 100], not '" + v + "'").c_str());
       repeat = int(r);
     } else if (a == "--scale-max") {
       const std::string v = value();
@@ -428,10 +463,12 @@ int main(int argc, char** argv) {
       if (*end || !(scale_max >= 1e3 && scale_max <= 1e7))
         usage(("--scale-max wants a number in [1e3, 1e7], not '" + v + "'").c_str());
     } else if (a == "-h" || a == "--help") {
-      std::printf("usage: bench_mesh [--models DIR] [--only torus|fandisk|joint|bunny00] [--quick]\n"
-                  "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] [--cgal-manifold] [--cgal-graded]\n"
-                  "                  [--scale [--scale-max N]] [--tricks]\n"
-                  "(details: the comment at the top of bench/bench_mesh.cpp)\n");
+      std::printf(
+          "usage: bench_mesh [--models DIR] [--only torus|fandisk|joint|bunny00] [--quick]\n"
+          "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] "
+          "[--cgal-manifold] [--cgal-graded]\n"
+          "                  [--scale [--scale-max N]] [--tricks]\n"
+          "(details: the comment at the top of bench/bench_mesh.cpp)\n");
       return 0;
     } else
       usage(("unknown argument '" + a + "'").c_str());
@@ -456,7 +493,8 @@ int main(int argc, char** argv) {
   bool need_torus = (only.empty() || only == "torus");
   if (need_torus) {
     if (!mkdtemp(tmpl)) {
-      std::fprintf(stderr, "bench_mesh: cannot create a temporary directory: %s\n", std::strerror(errno));
+      std::fprintf(stderr, "bench_mesh: cannot create a temporary directory: %s\n",
+                   std::strerror(errno));
       return 73;
     }
     tmpdir = tmpl;
@@ -478,13 +516,16 @@ int main(int argc, char** argv) {
     return rc;
   }
 
-  std::printf("bench_mesh: vtm %s against CGAL %s Mesh_3 (make_mesh_3 + odt + perturb + exude), %d run(s) each%s\n",
-              vtm::version(), CGAL_VERSION_STR, repeat, no_cgal ? " (vtm only)" : "");
+  std::printf(
+      "bench_mesh: vtm %s against CGAL %s Mesh_3 (make_mesh_3 + odt + perturb + exude), %d run(s) "
+      "each%s\n",
+      vtm::version(), CGAL_VERSION_STR, repeat, no_cgal ? " (vtm only)" : "");
   std::vector<Summary> all;
   bool failed = false;
   for (const Model& m : models) {
     if (!only.empty() && only != m.name) continue;
-    if (quick && only.empty() && std::strcmp(m.name, "torus") != 0 && std::strcmp(m.name, "joint") != 0)
+    if (quick && only.empty() && std::strcmp(m.name, "torus") != 0 &&
+        std::strcmp(m.name, "joint") != 0)
       continue;
     if (!file_exists(m.path)) {
       std::printf("\n== %s: skipped, %s is absent\n", m.name, m.path.c_str());

@@ -96,8 +96,10 @@ std::vector<int> parse_sizes(const char* s) {
 
 std::string fmt_time(double s) {
   char buf[32];
-  if (s < 1) std::snprintf(buf, sizeof buf, "%.1f ms", s * 1e3);
-  else std::snprintf(buf, sizeof buf, "%.2f s", s);
+  if (s < 1)
+    std::snprintf(buf, sizeof buf, "%.1f ms", s * 1e3);
+  else
+    std::snprintf(buf, sizeof buf, "%.2f s", s);
   return buf;
 }
 
@@ -111,16 +113,23 @@ int main(int argc, char** argv) {
   vtm::Options options;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
-    if (arg == "--sizes" && a + 1 < argc) sizes = parse_sizes(argv[++a]);
-    else if (arg == "--repeat" && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
-    else if (arg == "--exact-cap" && a + 1 < argc) exact_cap = size_t(std::max(1000L, std::atol(argv[++a])));
-    else if (arg == "--wall") g_wall = true;
-    else if (arg == "-k" && a + 1 < argc) options.gradation = std::atof(argv[++a]);
+    if (arg == "--sizes" && a + 1 < argc)
+      sizes = parse_sizes(argv[++a]);
+    else if (arg == "--repeat" && a + 1 < argc)
+      repeat = std::max(1, std::atoi(argv[++a]));
+    else if (arg == "--exact-cap" && a + 1 < argc)
+      exact_cap = size_t(std::max(1000L, std::atol(argv[++a])));
+    else if (arg == "--wall")
+      g_wall = true;
+    else if (arg == "-k" && a + 1 < argc)
+      options.gradation = std::atof(argv[++a]);
     else if (arg.size() > 1 && arg[0] == '-') {
-      std::fprintf(stderr, "usage: bench_sizing [SURFACE] [--sizes 64,128,256] [--repeat R] "
-                           "[--exact-cap M] [-k K] [--wall]\n");
+      std::fprintf(stderr,
+                   "usage: bench_sizing [SURFACE] [--sizes 64,128,256] [--repeat R] "
+                   "[--exact-cap M] [-k K] [--wall]\n");
       return 64;
-    } else path = arg;
+    } else
+      path = arg;
   }
 
   vtm::Surface surface;
@@ -128,8 +137,8 @@ int main(int argc, char** argv) {
   try {
     surface = vtm::read_surface(path);
   } catch (const vtm::Error& e) {
-    std::printf("cannot read %s (%s): using the built-in torus R = 1, r = 0.4 instead\n", path.c_str(),
-                e.what());
+    std::printf("cannot read %s (%s): using the built-in torus R = 1, r = 0.4 instead\n",
+                path.c_str(), e.what());
     surface = vtm::make_torus(1.0, 0.4, 128, 64);
     name = "built-in torus";
   }
@@ -140,16 +149,20 @@ int main(int argc, char** argv) {
   vtm::BoundarySizes boundary;
   boundary.xyz = domain.lfs.samples();
   boundary.lfs = domain.lfs.sample_lfs();
-  std::printf("%s: %zu vertices, %zu triangles; %zu lfs samples, lfs %.4g .. %.4g (median %.4g); "
-              "K = %g\n",
-              name.c_str(), domain.surface.num_vertices(), domain.surface.num_triangles(), boundary.size(),
-              info.lfs_min, info.lfs_max, info.lfs_median, options.gradation);
+  std::printf(
+      "%s: %zu vertices, %zu triangles; %zu lfs samples, lfs %.4g .. %.4g (median %.4g); "
+      "K = %g\n",
+      name.c_str(), domain.surface.num_vertices(), domain.surface.num_triangles(), boundary.size(),
+      info.lfs_min, info.lfs_max, info.lfs_median, options.gradation);
   std::printf("surface preparation (validation, features, lfs): %.2f s\n", t_prepare);
-  std::printf("timings: %s time, median of %d runs; '*' = exact evaluated at a random subset of at most %zu "
-              "inside nodes, time extrapolated\n\n",
-              g_wall ? "wall" : "process CPU", repeat, exact_cap);
-  std::printf("%-5s %-13s %10s %10s %10s %11s %9s %13s %9s %8s %9s %9s %9s\n", "grid", "nodes", "inside", "flags",
-              "FM", "exact", "speed-up", "us/node FM|ex", "max err", ">1%", "1K pts", "10K pts", "100K pts");
+  std::printf(
+      "timings: %s time, median of %d runs; '*' = exact evaluated at a random subset of at most "
+      "%zu "
+      "inside nodes, time extrapolated\n\n",
+      g_wall ? "wall" : "process CPU", repeat, exact_cap);
+  std::printf("%-5s %-13s %10s %10s %10s %11s %9s %13s %9s %8s %9s %9s %9s\n", "grid", "nodes",
+              "inside", "flags", "FM", "exact", "speed-up", "us/node FM|ex", "max err", ">1%",
+              "1K pts", "10K pts", "100K pts");
 
   const vtm::ExactSizing exact(boundary, options.gradation);
   auto in_domain = [&](const double* p) { return vtm::inside(domain.tree, p); };
@@ -185,7 +198,8 @@ int main(int argc, char** argv) {
       double w = 0;
       size_t o = 0;
       for (uint32_t node : probe) {
-        const int i = int(node % uint32_t(g.n[0])), j = int(node / uint32_t(g.n[0]) % uint32_t(g.n[1])),
+        const int i = int(node % uint32_t(g.n[0])),
+                  j = int(node / uint32_t(g.n[0]) % uint32_t(g.n[1])),
                   k = int(node / (uint32_t(g.n[0]) * uint32_t(g.n[1])));
         double x[3];
         g.position(i, j, k, x);
@@ -220,10 +234,11 @@ int main(int argc, char** argv) {
                   ex * 1e6 / double(inside_nodes.size()));
     char share[16];
     std::snprintf(share, sizeof share, "%.4f%%", 100.0 * double(over) / double(probe.size()));
-    std::printf("%-5d %-13s %10zu %10s %10s %10s%s %9s %13s %9s %8s %9s %9s %9s\n", N, nodes, inside_nodes.size(),
-                fmt_time(median(t_flags)).c_str(), fmt_time(fm).c_str(), fmt_time(ex).c_str(),
-                subset ? "*" : " ", speed, per_node, pct, share, fmt_time(median(t_sample[0])).c_str(),
-                fmt_time(median(t_sample[1])).c_str(), fmt_time(median(t_sample[2])).c_str());
+    std::printf("%-5d %-13s %10zu %10s %10s %10s%s %9s %13s %9s %8s %9s %9s %9s\n", N, nodes,
+                inside_nodes.size(), fmt_time(median(t_flags)).c_str(), fmt_time(fm).c_str(),
+                fmt_time(ex).c_str(), subset ? "*" : " ", speed, per_node, pct, share,
+                fmt_time(median(t_sample[0])).c_str(), fmt_time(median(t_sample[1])).c_str(),
+                fmt_time(median(t_sample[2])).c_str());
     std::fflush(stdout);
   }
   return 0;

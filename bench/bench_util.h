@@ -71,7 +71,9 @@ inline double cpu_now() {
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
-inline double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+inline double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 // Everything a run sends back: plain data, written through a pipe.
 struct Run {
@@ -171,8 +173,8 @@ Run in_child(F&& f, double timeout_s = 0) {
     _exit(0);
   }
   close(fd[1]);
-  const Clock::time_point deadline =
-      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                        std::chrono::duration<double>(timeout_s));
   bool timed_out = false;
   char* p = reinterpret_cast<char*>(&r);
   size_t got = 0;

@@ -51,19 +51,19 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Polyhedron = CGAL::Mesh_polyhedron_3<K>::type;
 using CgalDomain = CGAL::Polyhedral_mesh_domain_with_features_3<K>;
 using Tr = CGAL::Mesh_triangulation_3<CgalDomain, CGAL::Default, CGAL::Sequential_tag>::type;
-using C3t3 = CGAL::Mesh_complex_3_in_triangulation_3<Tr, CgalDomain::Corner_index,
-                                                     CgalDomain::Curve_index>;
+using C3t3 =
+    CGAL::Mesh_complex_3_in_triangulation_3<Tr, CgalDomain::Corner_index, CgalDomain::Curve_index>;
 using Criteria = CGAL::Mesh_criteria_3<Tr>;
 
 constexpr int kOdtIterations = 100;
-constexpr double kTuneTolerance = 0.015;   // |n - N| / N accepted by the search
+constexpr double kTuneTolerance = 0.015;  // |n - N| / N accepted by the search
 constexpr int kTunePasses = 8;
 
 // CGAL's criteria as multiples of the uniform size s (bench_mesh's --cgal-*).
 struct CgalParams {
-  double edge = 1.0;       // edge_size = edge * s
-  double distance = 0.1;   // facet_distance = distance * s
-  bool manifold = false;   // make_mesh_3(..., manifold())
+  double edge = 1.0;      // edge_size = edge * s
+  double distance = 0.1;  // facet_distance = distance * s
+  bool manifold = false;  // make_mesh_3(..., manifold())
 };
 inline CgalParams g_cgal;
 
@@ -74,8 +74,8 @@ inline CgalParams g_cgal;
 // The field is built in each CGAL child before its clock starts (an input,
 // as a user's sizing function would be).
 inline bool g_cgal_graded = false;
-inline double g_grade_k = 0;     // the model's gradation (0: uniform, no field)
-inline size_t g_grade_n = 0;     // its budget
+inline double g_grade_k = 0;  // the model's gradation (0: uniform, no field)
+inline size_t g_grade_n = 0;  // its budget
 inline const vtm::SizingGrid* g_field = nullptr;
 inline double g_field_ref = 1;
 
@@ -162,7 +162,8 @@ inline Criteria criteria(double s) {
   namespace P = CGAL::parameters;
   if (g_field)
     return Criteria(P::edge_size = GradedSize{g_cgal.edge * s}, P::facet_angle = 25,
-                    P::facet_size = GradedSize{s}, P::facet_distance = GradedSize{g_cgal.distance * s},
+                    P::facet_size = GradedSize{s},
+                    P::facet_distance = GradedSize{g_cgal.distance * s},
                     P::cell_radius_edge_ratio = 3, P::cell_size = GradedSize{s});
   return Criteria(P::edge_size = g_cgal.edge * s, P::facet_angle = 25, P::facet_size = s,
                   P::facet_distance = g_cgal.distance * s, P::cell_radius_edge_ratio = 3,
@@ -173,19 +174,27 @@ inline Criteria criteria(double s) {
 inline C3t3 refine(const CgalDomain& domain, double s) {
   namespace P = CGAL::parameters;
   if (g_cgal.manifold)
-    return CGAL::make_mesh_3<C3t3>(domain, criteria(s), P::no_perturb(), P::no_exude(), P::manifold());
+    return CGAL::make_mesh_3<C3t3>(domain, criteria(s), P::no_perturb(), P::no_exude(),
+                                   P::manifold());
   return CGAL::make_mesh_3<C3t3>(domain, criteria(s), P::no_perturb(), P::no_exude());
 }
 
 inline const char* code_name(CGAL::Mesh_optimization_return_code c) {
   switch (c) {
-    case CGAL::BOUND_REACHED: return "bound";
-    case CGAL::TIME_LIMIT_REACHED: return "time limit";
-    case CGAL::CANT_IMPROVE_ANYMORE: return "can't improve";
-    case CGAL::CONVERGENCE_REACHED: return "converged";
-    case CGAL::MAX_ITERATION_NUMBER_REACHED: return "max iterations";
-    case CGAL::ALL_VERTICES_FROZEN: return "all frozen";
-    default: return "error";
+    case CGAL::BOUND_REACHED:
+      return "bound";
+    case CGAL::TIME_LIMIT_REACHED:
+      return "time limit";
+    case CGAL::CANT_IMPROVE_ANYMORE:
+      return "can't improve";
+    case CGAL::CONVERGENCE_REACHED:
+      return "converged";
+    case CGAL::MAX_ITERATION_NUMBER_REACHED:
+      return "max iterations";
+    case CGAL::ALL_VERTICES_FROZEN:
+      return "all frozen";
+    default:
+      return "error";
   }
 }
 
@@ -221,7 +230,8 @@ inline void run_cgal(const std::string& path, double feature_angle, double s, Ru
   C3t3 c3t3 = refine(domain, s);
   r.add_phase("make_mesh_3", since(t));
   t = Clock::now();
-  const auto odt = CGAL::odt_optimize_mesh_3(c3t3, domain, P::max_iteration_number = kOdtIterations);
+  const auto odt =
+      CGAL::odt_optimize_mesh_3(c3t3, domain, P::max_iteration_number = kOdtIterations);
   r.add_phase("odt", since(t));
   t = Clock::now();
   const auto perturb = CGAL::perturb_mesh_3(c3t3, domain);

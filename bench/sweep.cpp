@@ -149,7 +149,7 @@ struct Config {
 struct Row {
   char name[128] = "";
   bool refused = false;
-  char note[320] = "";  // the refusal, or the first line of stderr that is no warning
+  char note[320] = "";        // the refusal, or the first line of stderr that is no warning
   char mesh_error[256] = "";  // why the mesh could not be read back
   // the CLI
   bool started = false, timed_out = false;
@@ -172,19 +172,29 @@ enum class Status { ok, slivers, volume, count, invalid, failed, crashed, refuse
 
 const char* status_name(Status s) {
   switch (s) {
-    case Status::ok: return "ok";
-    case Status::slivers: return "slivers";
-    case Status::volume: return "volume";
-    case Status::count: return "count";
-    case Status::invalid: return "invalid";
-    case Status::failed: return "failed";
-    case Status::crashed: return "crashed";
-    case Status::refused: return "refused";
+    case Status::ok:
+      return "ok";
+    case Status::slivers:
+      return "slivers";
+    case Status::volume:
+      return "volume";
+    case Status::count:
+      return "count";
+    case Status::invalid:
+      return "invalid";
+    case Status::failed:
+      return "failed";
+    case Status::crashed:
+      return "crashed";
+    case Status::refused:
+      return "refused";
   }
   return "?";
 }
 
-double budget_error(const Row& r, size_t n) { return (r.vtm.vertices - double(n)) / double(n) * 100.0; }
+double budget_error(const Row& r, size_t n) {
+  return (r.vtm.vertices - double(n)) / double(n) * 100.0;
+}
 
 double volume_error(const Run& run, double input_volume) {
   return (run.volume - input_volume) / input_volume * 100.0;
@@ -193,7 +203,8 @@ double volume_error(const Run& run, double input_volume) {
 Status status_of(const Row& r, size_t n) {
   if (r.refused) return Status::refused;
   const bool said_something = r.mesh_file || r.note[0];
-  if (!r.started || r.timed_out || r.signal || (r.exit_code != 0 && !said_something)) return Status::crashed;
+  if (!r.started || r.timed_out || r.signal || (r.exit_code != 0 && !said_something))
+    return Status::crashed;
   if (r.exit_code != 0) return Status::failed;
   if (!r.has_mesh || r.vtm.problems > 0 || r.pieces != r.components) return Status::invalid;
   if (std::fabs(r.vtm.vertices - double(n)) > kCountTolerance * double(n)) return Status::count;
@@ -204,7 +215,9 @@ Status status_of(const Row& r, size_t n) {
 
 // ---- small helpers -----------------------------------------------------------
 
-void copy_to(char* dst, size_t size, const std::string& s) { std::snprintf(dst, size, "%s", s.c_str()); }
+void copy_to(char* dst, size_t size, const std::string& s) {
+  std::snprintf(dst, size, "%s", s.c_str());
+}
 
 std::string first_line(const std::string& s) {
   const size_t e = s.find('\n');
@@ -251,8 +264,10 @@ void scan_stderr(const std::string& err, int& warnings, std::string& message) {
     if (line.compare(p, 5, "vtm: ") == 0) p += 5;
     std::string head = line.substr(p, 7);
     for (char& c : head) c = char(std::tolower(static_cast<unsigned char>(c)));
-    if (head == "warning") ++warnings;
-    else if (message.empty()) message = line.substr(p);
+    if (head == "warning")
+      ++warnings;
+    else if (message.empty())
+      message = line.substr(p);
   }
 }
 
@@ -297,8 +312,9 @@ void measure(const Config& cfg, const std::string& name, const std::string& path
   const std::string mesh_path = base + ".mesh", json_path = base + ".json";
   std::remove(mesh_path.c_str());  // no stale output from an earlier --keep run
   std::remove(json_path.c_str());
-  std::vector<std::string> args = {cfg.vtm, "mesh", path, "-o", mesh_path, "-n", std::to_string(cfg.n),
-                                   "-k", cfg.k_text, "--json", json_path};
+  std::vector<std::string> args = {
+      cfg.vtm, "mesh",     path,     "-o",     mesh_path, "-n", std::to_string(cfg.n),
+      "-k",    cfg.k_text, "--json", json_path};
   args.insert(args.end(), cfg.flags.begin(), cfg.flags.end());
   const CommandResult cmd = run_command(args, base + ".out", base + ".err", cfg.timeout);
   row.started = cmd.started;
@@ -311,7 +327,8 @@ void measure(const Config& cfg, const std::string& name, const std::string& path
   copy_to(row.note, sizeof row.note, message);
 
   const std::string json = read_text(json_path);
-  if (!(json_number(json, "crease_edges", row.crease_edges) && json_number(json, "corners", row.corners))) {
+  if (!(json_number(json, "crease_edges", row.crease_edges) &&
+        json_number(json, "corners", row.corners))) {
     row.crease_edges = row.corners = -1;
     report_features(read_text(base + ".out"), row.crease_edges, row.corners);
   }
@@ -324,7 +341,8 @@ void measure(const Config& cfg, const std::string& name, const std::string& path
       row.pieces = double(vtm::connected_pieces(mesh));
       row.has_mesh = true;
     } catch (const std::exception& e) {
-      copy_to(row.mesh_error, sizeof row.mesh_error, "cannot read the mesh back: " + first_line(e.what()));
+      copy_to(row.mesh_error, sizeof row.mesh_error,
+              "cannot read the mesh back: " + first_line(e.what()));
     }
   }
   if (cfg.cgal) run_cgal_peer(cfg, path, row);
@@ -335,9 +353,9 @@ void measure(const Config& cfg, const std::string& name, const std::string& path
 int g_name_width = 8;
 
 void print_header() {
-  std::printf("%-*s %6s %7s %6s %7s %7s %6s %8s %6s %7s %7s %7s %4s %7s  %s\n", g_name_width, "model", "verts",
-              "N err%", "rr min", "rr mean", "dih min", "<0.25", "vol err%", "dist%", "pieces", "creases",
-              "corners", "warn", "time s", "status");
+  std::printf("%-*s %6s %7s %6s %7s %7s %6s %8s %6s %7s %7s %7s %4s %7s  %s\n", g_name_width,
+              "model", "verts", "N err%", "rr min", "rr mean", "dih min", "<0.25", "vol err%",
+              "dist%", "pieces", "creases", "corners", "warn", "time s", "status");
 }
 
 // Why a model has its status, printed after the status word: "crashed
@@ -381,15 +399,17 @@ void print_row(const Row& r, size_t n) {
   auto num = [](const char* f, double v) { return v < 0 ? std::string("-") : fmt(f, v); };
   if (r.has_mesh) {
     const std::string pieces = fmt("%.0f", r.pieces) + "/" + fmt("%.0f", r.components);
-    std::printf("%-*s %6.0f %+7.2f %6.3f %7.3f %7.2f %6.0f %+8.3f %6.3f %7s %7s %7s %4d %7.2f  %s\n",
-                g_name_width, r.name, r.vtm.vertices, budget_error(r, n), r.vtm.rr_min, r.vtm.rr_mean,
-                r.vtm.dih_min, r.vtm.slivers, volume_error(r.vtm, r.input_volume), r.vtm.dist_mean,
-                pieces.c_str(), num("%.0f", r.crease_edges).c_str(), num("%.0f", r.corners).c_str(), r.warnings,
-                r.seconds, what.c_str());
+    std::printf(
+        "%-*s %6.0f %+7.2f %6.3f %7.3f %7.2f %6.0f %+8.3f %6.3f %7s %7s %7s %4d %7.2f  %s\n",
+        g_name_width, r.name, r.vtm.vertices, budget_error(r, n), r.vtm.rr_min, r.vtm.rr_mean,
+        r.vtm.dih_min, r.vtm.slivers, volume_error(r.vtm, r.input_volume), r.vtm.dist_mean,
+        pieces.c_str(), num("%.0f", r.crease_edges).c_str(), num("%.0f", r.corners).c_str(),
+        r.warnings, r.seconds, what.c_str());
   } else {
-    std::printf("%-*s %6s %7s %6s %7s %7s %6s %8s %6s %7s %7s %7s %4d %7.2f  %s\n", g_name_width, r.name, "-",
-                "-", "-", "-", "-", "-", "-", "-", "-", num("%.0f", r.crease_edges).c_str(),
-                num("%.0f", r.corners).c_str(), r.warnings, r.seconds, what.c_str());
+    std::printf("%-*s %6s %7s %6s %7s %7s %6s %8s %6s %7s %7s %7s %4d %7.2f  %s\n", g_name_width,
+                r.name, "-", "-", "-", "-", "-", "-", "-", "-", "-",
+                num("%.0f", r.crease_edges).c_str(), num("%.0f", r.corners).c_str(), r.warnings,
+                r.seconds, what.c_str());
   }
   if (!r.has_cgal) return;
   const Run& c = r.cgal;
@@ -398,9 +418,10 @@ void print_row(const Row& r, size_t n) {
     return;
   }
   const double target = r.has_mesh ? r.vtm.vertices : double(n);
-  std::printf("%-*s %6.0f %+7.2f %6.3f %7.3f %7.2f %6.0f %+8.3f %6.3f %7s %7s %7s %4s %7.2f", g_name_width, "  CGAL",
-              c.vertices, (c.vertices - target) / target * 100.0, c.rr_min, c.rr_mean, c.dih_min, c.slivers,
-              volume_error(c, r.input_volume), c.dist_mean, "-", "-", "-", "-", c.total);
+  std::printf("%-*s %6.0f %+7.2f %6.3f %7.3f %7.2f %6.0f %+8.3f %6.3f %7s %7s %7s %4s %7.2f",
+              g_name_width, "  CGAL", c.vertices, (c.vertices - target) / target * 100.0, c.rr_min,
+              c.rr_mean, c.dih_min, c.slivers, volume_error(c, r.input_volume), c.dist_mean, "-",
+              "-", "-", "-", c.total);
   if (r.has_mesh)
     std::printf("  vtm/CGAL rr min %.2f, rr mean %.3f; CGAL/vtm time %.2f", r.vtm.rr_min / c.rr_min,
                 r.vtm.rr_mean / c.rr_mean, c.total / r.seconds);
@@ -438,19 +459,23 @@ void print_summary(const std::vector<Row>& rows, size_t n, bool cgal) {
     }
   }
   auto C = [&](Status s) { return count[int(s)]; };
-  std::printf("summary: %zu models (%zu refused): ok %zu, slivers %zu, volume %zu, count %zu, invalid %zu, failed %zu, "
-              "crashed %zu",
-              models, refused, C(Status::ok), C(Status::slivers), C(Status::volume), C(Status::count),
-              C(Status::invalid), C(Status::failed), C(Status::crashed));
+  std::printf(
+      "summary: %zu models (%zu refused): ok %zu, slivers %zu, volume %zu, count %zu, invalid %zu, "
+      "failed %zu, "
+      "crashed %zu",
+      models, refused, C(Status::ok), C(Status::slivers), C(Status::volume), C(Status::count),
+      C(Status::invalid), C(Status::failed), C(Status::crashed));
   std::printf(" (not ok and warned: %zu)", warned);
   if (measured)
-    std::printf("; mean rr mean %.3f, mean rr min %.3f, worst rr min %.3f (%s)", sum_mean / double(measured),
-                sum_min / double(measured), worst, worst_name.c_str());
+    std::printf("; mean rr mean %.3f, mean rr min %.3f, worst rr min %.3f (%s)",
+                sum_mean / double(measured), sum_min / double(measured), worst, worst_name.c_str());
   std::printf("\n");
   if (cgal)
-    std::printf("summary against CGAL: vtm's min and mean radius ratio both above CGAL's on %zu of the %zu models CGAL "
-                "meshed\n",
-                vtm_above, cgal_meshed);
+    std::printf(
+        "summary against CGAL: vtm's min and mean radius ratio both above CGAL's on %zu of the %zu "
+        "models CGAL "
+        "meshed\n",
+        vtm_above, cgal_meshed);
 }
 
 // ---- CSV -------------------------------------------------------------------------
@@ -468,32 +493,51 @@ std::string csv_text(const std::string& s) {
 bool write_csv(const std::string& path, const std::vector<Row>& rows, size_t n, bool cgal) {
   FILE* f = std::fopen(path.c_str(), "w");
   if (!f) return false;
-  std::fprintf(f, "model,vertices,budget_error_percent,rr_min,rr_mean,dihedral_min,slivers,volume_error_percent,"
-                  "distance_mean_percent,pieces,input_pieces,crease_edges,corners,warnings,time_s,status,note");
+  std::fprintf(
+      f,
+      "model,vertices,budget_error_percent,rr_min,rr_mean,dihedral_min,slivers,volume_error_"
+      "percent,"
+      "distance_mean_percent,pieces,input_pieces,crease_edges,corners,warnings,time_s,status,note");
   if (cgal)
-    std::fprintf(f, ",cgal_vertices,cgal_rr_min,cgal_rr_mean,cgal_dihedral_min,cgal_slivers,"
-                    "cgal_volume_error_percent,cgal_distance_mean_percent,cgal_time_s,cgal_error");
+    std::fprintf(f,
+                 ",cgal_vertices,cgal_rr_min,cgal_rr_mean,cgal_dihedral_min,cgal_slivers,"
+                 "cgal_volume_error_percent,cgal_distance_mean_percent,cgal_time_s,cgal_error");
   std::fprintf(f, "\n");
   auto g = [](double v) { return fmt("%.6g", v); };
   for (const Row& r : rows) {
     const Status s = status_of(r, n);
     std::string line = csv_text(r.name);
     const bool m = r.has_mesh;
-    const std::vector<std::string> cells = {
-        m ? g(r.vtm.vertices) : "", m ? g(budget_error(r, n)) : "", m ? g(r.vtm.rr_min) : "",
-        m ? g(r.vtm.rr_mean) : "", m ? g(r.vtm.dih_min) : "", m ? g(r.vtm.slivers) : "",
-        m ? g(volume_error(r.vtm, r.input_volume)) : "", m ? g(r.vtm.dist_mean) : "", m ? g(r.pieces) : "",
-        s != Status::refused ? g(r.components) : "", r.crease_edges >= 0 ? g(r.crease_edges) : "",
-        r.corners >= 0 ? g(r.corners) : "", s != Status::refused ? g(r.warnings) : "",
-        s != Status::refused ? fmt("%.3f", r.seconds) : "", status_name(s), csv_text(describe(r, s))};
+    const std::vector<std::string> cells = {m ? g(r.vtm.vertices) : "",
+                                            m ? g(budget_error(r, n)) : "",
+                                            m ? g(r.vtm.rr_min) : "",
+                                            m ? g(r.vtm.rr_mean) : "",
+                                            m ? g(r.vtm.dih_min) : "",
+                                            m ? g(r.vtm.slivers) : "",
+                                            m ? g(volume_error(r.vtm, r.input_volume)) : "",
+                                            m ? g(r.vtm.dist_mean) : "",
+                                            m ? g(r.pieces) : "",
+                                            s != Status::refused ? g(r.components) : "",
+                                            r.crease_edges >= 0 ? g(r.crease_edges) : "",
+                                            r.corners >= 0 ? g(r.corners) : "",
+                                            s != Status::refused ? g(r.warnings) : "",
+                                            s != Status::refused ? fmt("%.3f", r.seconds) : "",
+                                            status_name(s),
+                                            csv_text(describe(r, s))};
     for (const std::string& c : cells) line += "," + c;
     if (cgal) {
       const Run& c = r.cgal;
       const bool ok = r.has_cgal && c.ok;
       const std::vector<std::string> more = {
-          ok ? g(c.vertices) : "", ok ? g(c.rr_min) : "", ok ? g(c.rr_mean) : "", ok ? g(c.dih_min) : "",
-          ok ? g(c.slivers) : "", ok ? g(volume_error(c, r.input_volume)) : "", ok ? g(c.dist_mean) : "",
-          ok ? fmt("%.3f", c.total) : "", r.has_cgal && !c.ok ? csv_text(first_line(c.error)) : ""};
+          ok ? g(c.vertices) : "",
+          ok ? g(c.rr_min) : "",
+          ok ? g(c.rr_mean) : "",
+          ok ? g(c.dih_min) : "",
+          ok ? g(c.slivers) : "",
+          ok ? g(volume_error(c, r.input_volume)) : "",
+          ok ? g(c.dist_mean) : "",
+          ok ? fmt("%.3f", c.total) : "",
+          r.has_cgal && !c.ok ? csv_text(first_line(c.error)) : ""};
       for (const std::string& x : more) line += "," + x;
     }
     std::fprintf(f, "%s\n", line.c_str());
@@ -565,7 +609,8 @@ void run_all(const Config& cfg, const std::vector<std::string>& names, std::vect
   while (printed < names.size()) {
     while (int(running.size()) < cfg.jobs && next < names.size()) {
       if (!start_worker(cfg, names[next], rows[next], next, running)) {
-        copy_to(rows[next].note, sizeof rows[next].note, std::string("sweep: fork: ") + std::strerror(errno));
+        copy_to(rows[next].note, sizeof rows[next].note,
+                std::string("sweep: fork: ") + std::strerror(errno));
         done[next] = 1;
       }
       ++next;
@@ -603,7 +648,8 @@ double number(const std::string& opt, const std::string& v, double lo, double hi
   char* end = nullptr;
   const double x = std::strtod(v.c_str(), &end);
   if (v.empty() || *end || !(x >= lo && x <= hi))
-    usage(opt + " wants a number in [" + fmt("%g", lo) + ", " + fmt("%g", hi) + "], not '" + v + "'");
+    usage(opt + " wants a number in [" + fmt("%g", lo) + ", " + fmt("%g", hi) + "], not '" + v +
+          "'");
   return x;
 }
 
@@ -667,9 +713,10 @@ Config parse(int argc, char** argv) {
     } else if (a == "--csv") {
       cfg.csv = value();
     } else if (a == "-h" || a == "--help") {
-      std::printf("usage: sweep [--models DIR] [-n N] [-k K] [--only A,B,...] [--cgal] [--timeout S]\n"
-                  "             [--jobs J] [--vtm PATH] [--keep DIR] [--csv FILE] [-- FLAGS...]\n"
-                  "(details: the comment at the top of bench/sweep.cpp)\n");
+      std::printf(
+          "usage: sweep [--models DIR] [-n N] [-k K] [--only A,B,...] [--cgal] [--timeout S]\n"
+          "             [--jobs J] [--vtm PATH] [--keep DIR] [--csv FILE] [-- FLAGS...]\n"
+          "(details: the comment at the top of bench/sweep.cpp)\n");
       std::exit(0);
     } else {
       usage("unknown argument '" + a + "' (flags for vtm mesh go after --)");
@@ -692,7 +739,8 @@ std::vector<std::string> model_names(const Config& cfg) {
   std::vector<std::string> all;
   while (const dirent* e = readdir(d)) {
     const std::string name = e->d_name;
-    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".off") == 0 && file_exists(cfg.models + "/" + name))
+    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".off") == 0 &&
+        file_exists(cfg.models + "/" + name))
       all.push_back(strip_off(name));
   }
   closedir(d);
@@ -701,7 +749,8 @@ std::vector<std::string> model_names(const Config& cfg) {
   if (cfg.only.empty()) return all;
   std::vector<std::string> picked;
   for (const std::string& o : cfg.only) {
-    if (!std::binary_search(all.begin(), all.end(), o)) usage("--only: no " + o + ".off in " + cfg.models);
+    if (!std::binary_search(all.begin(), all.end(), o))
+      usage("--only: no " + o + ".off in " + cfg.models);
     picked.push_back(o);
   }
   std::sort(picked.begin(), picked.end());
@@ -745,7 +794,8 @@ int main(int argc, char** argv) {
   } else {
     char tmpl[] = "/tmp/vtm_sweep_XXXXXX";
     if (!mkdtemp(tmpl)) {
-      std::fprintf(stderr, "sweep: cannot create a temporary directory: %s\n", std::strerror(errno));
+      std::fprintf(stderr, "sweep: cannot create a temporary directory: %s\n",
+                   std::strerror(errno));
       return 73;
     }
     cfg.tmp = tmpl;
@@ -760,19 +810,23 @@ int main(int argc, char** argv) {
   }
   std::string flags;
   for (const std::string& f : cfg.flags) flags += " " + f;
-  std::printf("sweep: %s (%s) on %zu model(s) of %s: vtm mesh -n %zu -k %g%s; timeout %g s, jobs %d%s\n",
-              version.c_str(), cfg.vtm.c_str(), names.size(), cfg.models.c_str(), cfg.n, cfg.k,
-              flags.c_str(), cfg.timeout, cfg.jobs,
-              cfg.cgal ? ", CGAL " CGAL_VERSION_STR " Mesh_3 at vtm's vertex count" : "");
+  std::printf(
+      "sweep: %s (%s) on %zu model(s) of %s: vtm mesh -n %zu -k %g%s; timeout %g s, jobs %d%s\n",
+      version.c_str(), cfg.vtm.c_str(), names.size(), cfg.models.c_str(), cfg.n, cfg.k,
+      flags.c_str(), cfg.timeout, cfg.jobs,
+      cfg.cgal ? ", CGAL " CGAL_VERSION_STR " Mesh_3 at vtm's vertex count" : "");
   print_header();
   const Clock::time_point t0 = Clock::now();
   std::vector<Row> rows;
   run_all(cfg, names, rows);
   print_summary(rows, cfg.n, cfg.cgal);
-  std::printf("(%.1f s in all; N err%%: (verts - N) / N; <0.25: tets of radius ratio below 0.25; vol err%%: against\n"
-              " the input's enclosed volume; dist%%: mean distance to the input, %% of its box diagonal; pieces:\n"
-              " connected pieces of the mesh / of the input; time: wall seconds of vtm mesh)\n",
-              since(t0));
+  std::printf(
+      "(%.1f s in all; N err%%: (verts - N) / N; <0.25: tets of radius ratio below 0.25; vol "
+      "err%%: against\n"
+      " the input's enclosed volume; dist%%: mean distance to the input, %% of its box diagonal; "
+      "pieces:\n"
+      " connected pieces of the mesh / of the input; time: wall seconds of vtm mesh)\n",
+      since(t0));
   if (!cfg.csv.empty() && !write_csv(cfg.csv, rows, cfg.n, cfg.cgal))
     std::fprintf(stderr, "sweep: cannot write %s: %s\n", cfg.csv.c_str(), std::strerror(errno));
   if (cfg.keep.empty()) remove_dir(cfg.tmp);

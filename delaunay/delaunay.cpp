@@ -150,7 +150,8 @@ void Delaunay::rebuild(const double* xyz, const std::function<void(size_t)>& wai
 // unless resort is false (then ids_ already holds an order), then inserts
 // them one by one. With wait_for, the points are read in insertion order as
 // they are needed, after wait_for(k) has said the first k are final.
-void Delaunay::triangulate(const double* input_xyz, bool resort, const std::function<void(size_t)>* wait_for) {
+void Delaunay::triangulate(const double* input_xyz, bool resort,
+                           const std::function<void(size_t)>* wait_for) {
   const size_t n = num_vertices();
   clear_tets();
   if (resort) {
@@ -312,7 +313,6 @@ uint32_t Delaunay::new_tet() {
   return t;
 }
 
-
 // ---------------------------------------------------------------------------
 // Predicates on vertex indices
 
@@ -324,8 +324,7 @@ uint32_t Delaunay::new_tet() {
 // zero, the first of those orientations that is nonzero, taking the points
 // from the largest perturbation down, gives the sign. The tetrahedron a, b,
 // c, d is never flat, so the last candidate, e, always decides.
-int Delaunay::insphere_perturbed(uint32_t a, uint32_t b, uint32_t c, uint32_t d,
-                                 uint32_t e) const {
+int Delaunay::insphere_perturbed(uint32_t a, uint32_t b, uint32_t c, uint32_t d, uint32_t e) const {
   const double* p[5] = {at(a), at(b), at(c), at(d), at(e)};
   int s = insphere(p[0], p[1], p[2], p[3], p[4]);
   if (s != 0) return s;
@@ -350,7 +349,8 @@ int Delaunay::insphere_perturbed(uint32_t a, uint32_t b, uint32_t c, uint32_t d,
 #if defined(__GNUC__) || defined(__clang__)
 __attribute__((always_inline))
 #endif
-inline bool Delaunay::finite_conflict(const uint32_t* tv, uint32_t v, const double* p) const {
+inline bool
+Delaunay::finite_conflict(const uint32_t* tv, uint32_t v, const double* p) const {
   const double *a = at(tv[0]), *b = at(tv[1]), *c = at(tv[2]), *d = at(tv[3]);
   int s = detail::insphere_filter(a, b, c, d, p);
   if (s == 0) {
@@ -540,8 +540,8 @@ bool Delaunay::insert_vertex(uint32_t v) {
       mk[f] = mark[n];
       conflict[f] = false;
       if (!(mk[f] & (kInCavity | kOutside)))
-        conflict[f] = (mk[f] & kGhostFlag) ? ghost_conflict(n, v)
-                                           : finite_conflict(T + 8 * size_t(n), v, p);
+        conflict[f] =
+            (mk[f] & kGhostFlag) ? ghost_conflict(n, v) : finite_conflict(T + 8 * size_t(n), v, p);
     }
     // Then, for each facet: a new cavity tet, or a boundary facet (unless
     // the other side is already in the cavity). Written with one branch,
@@ -739,7 +739,8 @@ std::vector<uint32_t> Delaunay::finite_tets() const {
   return out;
 }
 
-double circumcenter(const double* a, const double* b, const double* c, const double* d, double out[3]) {
+double circumcenter(const double* a, const double* b, const double* c, const double* d,
+                    double out[3]) {
   double e[3][3];
   for (int k = 0; k < 3; ++k) {
     e[0][k] = b[k] - a[k];
@@ -768,7 +769,8 @@ void Delaunay::circumcenter(uint32_t t, double out[3]) const {
   vtm_delaunay::circumcenter(at(tv[0]), at(tv[1]), at(tv[2]), at(tv[3]), out);
 }
 
-void Delaunay::vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj, unsigned threads) const {
+void Delaunay::vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj,
+                            unsigned threads) const {
   // Built first in the internal (insertion, spatially sorted) numbering:
   // the tets of nearby slots have vertices close in memory, so the 12
   // entries each tet scatters stay in cache. Then renumbered row by row.

@@ -70,7 +70,8 @@ struct Options {
 // The circumcenter of the tetrahedron (a, b, c, d), 3 doubles each, in
 // floating point (not exact). Returns six times its signed volume (0 for a
 // flat tet: the center is then not finite).
-double circumcenter(const double* a, const double* b, const double* c, const double* d, double out[3]);
+double circumcenter(const double* a, const double* b, const double* c, const double* d,
+                    double out[3]);
 
 class Delaunay {
  public:
@@ -162,7 +163,8 @@ class Delaunay {
   // neighbours, sorted, are adj[start[v] .. start[v + 1]). Input indices.
   // threads: how many threads build it (at most 8; small graphs use one);
   // the graph is the same on any count.
-  void vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj, unsigned threads = 1) const;
+  void vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj,
+                    unsigned threads = 1) const;
 
   // Checks every invariant (adjacency symmetry, orientation with exact
   // predicates, vertex-tet links, and, if delaunay is true, the local
@@ -177,9 +179,12 @@ class Delaunay {
   void clear_tets();
   bool has_infinite(uint32_t t) const;  // for live tets: is_ghost without the free check
   const double* at(uint32_t u) const { return verts_[u].p; }
-  uint32_t& local_id(uint32_t u) { return u == kInfinite ? infinite_local_id_ : verts_[u].local_id; }
+  uint32_t& local_id(uint32_t u) {
+    return u == kInfinite ? infinite_local_id_ : verts_[u].local_id;
+  }
   uint32_t input_id(uint32_t u) const { return u == kInfinite ? kInfinite : ids_[u]; }
-  void triangulate(const double* input_xyz, bool resort, const std::function<void(size_t)>* wait_for);
+  void triangulate(const double* input_xyz, bool resort,
+                   const std::function<void(size_t)>* wait_for);
   // Copies the input points of insertion positions [fetched_, end) and
   // more (a batch) into verts_, after waiting for them when streamed.
   void fetch(size_t end);
@@ -222,14 +227,14 @@ class Delaunay {
   std::vector<uint32_t> free_;  // free tet slots
   size_t num_finite_ = 0;
   size_t num_duplicates_ = 0;
-  uint32_t last_tet_ = 0;       // where the next walk starts
-  uint64_t rng_ = 0;            // state of the walk's coin
+  uint32_t last_tet_ = 0;  // where the next walk starts
+  uint64_t rng_ = 0;       // state of the walk's coin
   Options options_;
 
   // Scratch buffers of one insertion, kept to avoid reallocation. The
   // insertion uses them through raw pointers and its own counts: their
   // sizes are capacities (grown by doubling), not element counts.
-  std::vector<uint32_t> cavity_;      // the tets in conflict
+  std::vector<uint32_t> cavity_;  // the tets in conflict
   // A cavity boundary facet as the new tet it carries: its three vertices
   // (then the new vertex in slot 3) and the outside tet's facet reference.
   struct Facet {
@@ -242,11 +247,11 @@ class Delaunay {
   // entries, 16 MB); larger cavities are paired by sorting.
   static constexpr size_t kTableMaxVertices = 2048;
   void pair_by_sorting(const uint32_t* made, const Facet* bnd, size_t nb);
-  std::vector<uint32_t> created_;     // the new tets' slots
+  std::vector<uint32_t> created_;  // the new tets' slots
   uint32_t infinite_local_id_ = kNone;
-  std::vector<uint32_t> local_verts_; // the cavity's vertices
-  std::vector<uint32_t> first_facet_; // per cavity vertex: the first boundary facet holding it
-  std::vector<uint32_t> edge_table_;  // XOR of the 2 facet refs per local edge, 0 when unused
+  std::vector<uint32_t> local_verts_;  // the cavity's vertices
+  std::vector<uint32_t> first_facet_;  // per cavity vertex: the first boundary facet holding it
+  std::vector<uint32_t> edge_table_;   // XOR of the 2 facet refs per local edge, 0 when unused
   std::vector<uint32_t> order_;
   mutable std::vector<uint32_t> ring_;
   size_t num_tets_hint_ = 0;  // largest slot count seen, to size the reserve

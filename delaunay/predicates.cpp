@@ -774,8 +774,7 @@ VTM_NOINLINE int orient3d_slow(const double* a0, const double* b0, const double*
 // the sign of the last sum is kept. This is the deepest path of the file:
 // about 100 KB of stack (measured with -fstack-usage), the rest needs less
 // than 25 KB.
-VTM_NOINLINE int is_raw_term(const CrossMinors& cm, const double (*p)[3], int skip,
-                             double* out) {
+VTM_NOINLINE int is_raw_term(const CrossMinors& cm, const double (*p)[3], int skip, double* out) {
   int id[4], n = 0;
   for (int i = 0; i < 5; ++i)
     if (i != skip) id[n++] = i;
@@ -832,8 +831,7 @@ VTM_NOINLINE HeadMinors3 is_head_minors(const Vec3& a, const Vec3& b, const Vec3
   return m;
 }
 
-VTM_NOINLINE int is_heads_exact_sign(const Vec3& a, const Vec3& b, const Vec3& c,
-                                     const Vec3& d) {
+VTM_NOINLINE int is_heads_exact_sign(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   const HeadMinors3 m = is_head_minors(a, b, c, d);
   const double pa[3] = {a.x, a.y, a.z}, pb[3] = {b.x, b.y, b.z};
   const double pc[3] = {c.x, c.y, c.z}, pd[3] = {d.x, d.y, d.z};
@@ -846,8 +844,7 @@ VTM_NOINLINE int insphere_slow(const double* a0, const double* b0, const double*
   double p[5][3];
   const double* in[5] = {a0, b0, c0, d0, e0};
   if (!load_scaled<3>(in, kIsTarget, p)) {
-    const double det =
-        is_det(minus(a0, e0), minus(b0, e0), minus(c0, e0), minus(d0, e0));
+    const double det = is_det(minus(a0, e0), minus(b0, e0), minus(c0, e0), minus(d0, e0));
     return det < 0 ? 1 : (det > 0 ? -1 : 0);
   }
   const Diff3 a = exact_minus(p[0], p[4]);
@@ -903,8 +900,7 @@ int orient3d(const double* a, const double* b, const double* c, const double* d)
   return s != 0 ? s : orient3d_slow(a, b, c, d);
 }
 
-int insphere(const double* a, const double* b, const double* c, const double* d,
-             const double* e) {
+int insphere(const double* a, const double* b, const double* c, const double* d, const double* e) {
   const int s = insphere_filter(a, b, c, d, e);
   return s != 0 ? s : insphere_slow(a, b, c, d, e);
 }

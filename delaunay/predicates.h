@@ -68,8 +68,7 @@ int orient3d(const double* a, const double* b, const double* c, const double* d)
 // so it flips with the orientation of (a, b, c, d). This is CGAL's
 // side_of_oriented_sphere(a, b, c, d, e) and the opposite of the sign of
 // Shewchuk's insphere.
-int insphere(const double* a, const double* b, const double* c, const double* d,
-             const double* e);
+int insphere(const double* a, const double* b, const double* c, const double* d, const double* e);
 
 // The same determinants evaluated in plain floating point, with the same
 // signs as above: for benchmarks and quick rejections. Not exact.

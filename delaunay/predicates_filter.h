@@ -196,8 +196,8 @@ VTM_PF_INLINE __m128d pf_abs(__m128d v) {
 
 // o3_det(b - a, c - a, d - a) with the operations of o3_det, two lanes at a
 // time; also returns the per-axis largest |difference|.
-VTM_PF_INLINE double o3_det_sse2(const double* a, const double* b, const double* c,
-                                 const double* d, double& mx, double& my, double& mz) {
+VTM_PF_INLINE double o3_det_sse2(const double* a, const double* b, const double* c, const double* d,
+                                 double& mx, double& my, double& mz) {
   const __m128d axy = _mm_loadu_pd(a);
   const __m128d U = _mm_sub_pd(_mm_loadu_pd(b), axy);  // (u.x, u.y)
   const __m128d V = _mm_sub_pd(_mm_loadu_pd(c), axy);
@@ -257,17 +257,16 @@ VTM_PF_INLINE int insphere_filter_scalar(const double* a, const double* b, const
 #if VTM_PF_SSE2
 // is_det(a - e, b - e, c - e, d - e) with the operations of is_det, two
 // lanes at a time; also returns the per-axis largest |difference|.
-VTM_PF_INLINE double is_det_sse2(const double* a, const double* b, const double* c,
-                                 const double* d, const double* e, double& mx, double& my,
-                                 double& mz) {
+VTM_PF_INLINE double is_det_sse2(const double* a, const double* b, const double* c, const double* d,
+                                 const double* e, double& mx, double& my, double& mz) {
   const __m128d exy = _mm_loadu_pd(e);
   const __m128d A = _mm_sub_pd(_mm_loadu_pd(a), exy);  // (a.x, a.y)
   const __m128d B = _mm_sub_pd(_mm_loadu_pd(b), exy);
   const __m128d C = _mm_sub_pd(_mm_loadu_pd(c), exy);
   const __m128d D = _mm_sub_pd(_mm_loadu_pd(d), exy);
   const __m128d ez = _mm_set1_pd(e[2]);
-  const __m128d Zac = _mm_sub_pd(_mm_set_pd(c[2], a[2]), ez);  // (a.z, c.z)
-  const __m128d Zbd = _mm_sub_pd(_mm_set_pd(d[2], b[2]), ez);  // (b.z, d.z)
+  const __m128d Zac = _mm_sub_pd(_mm_set_pd(c[2], a[2]), ez);              // (a.z, c.z)
+  const __m128d Zbd = _mm_sub_pd(_mm_set_pd(d[2], b[2]), ez);              // (b.z, d.z)
   const __m128d Xac = _mm_unpacklo_pd(A, C), Yac = _mm_unpackhi_pd(A, C);  // (a.x, c.x) ...
   const __m128d Xbd = _mm_unpacklo_pd(B, D), Ybd = _mm_unpackhi_pd(B, D);
   const __m128d Xab = _mm_unpacklo_pd(A, B), Yab = _mm_unpackhi_pd(A, B);
@@ -283,9 +282,9 @@ VTM_PF_INLINE double is_det_sse2(const double* a, const double* b, const double*
       _mm_add_pd(_mm_add_pd(_mm_mul_pd(Zac, M_bc_da), _mm_mul_pd(_mm_xor_pd(Zbd, neg_lo), ac)),
                  _mm_mul_pd(pf_swap(Zac), M_ab_cd));
   // (bcd, dab) = ((b.z cd - c.z bd) + d.z bc, (d.z ab + a.z bd) + b.z da)
-  const __m128d P_bcd_dab = _mm_add_pd(
-      _mm_add_pd(_mm_mul_pd(Zbd, pf_swap(M_ab_cd)), _mm_mul_pd(_mm_xor_pd(pf_swap(Zac), neg_lo), bd)),
-      _mm_mul_pd(pf_swap(Zbd), M_bc_da));
+  const __m128d P_bcd_dab = _mm_add_pd(_mm_add_pd(_mm_mul_pd(Zbd, pf_swap(M_ab_cd)),
+                                                  _mm_mul_pd(_mm_xor_pd(pf_swap(Zac), neg_lo), bd)),
+                                       _mm_mul_pd(pf_swap(Zbd), M_bc_da));
   // Lifts (La, Lc) and (Lb, Ld).
   const __m128d L_ac =
       _mm_add_pd(_mm_add_pd(_mm_mul_pd(Xac, Xac), _mm_mul_pd(Yac, Yac)), _mm_mul_pd(Zac, Zac));

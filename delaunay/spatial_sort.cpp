@@ -7,7 +7,7 @@ namespace vtm_delaunay {
 
 namespace {
 
-constexpr int kHilbertBits = 10;      // 2^10 cells per axis is plenty for locality
+constexpr int kHilbertBits = 10;  // 2^10 cells per axis is plenty for locality
 constexpr size_t kFirstRoundMax = 256;
 // log2 of the ratio between consecutive round sizes.
 constexpr int kRoundBits = 3;
@@ -89,8 +89,7 @@ uint64_t hilbert_index(uint32_t x, uint32_t y, uint32_t z, int bits) {
   return h;
 }
 
-void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed,
-                        std::vector<uint32_t>& order) {
+void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<uint32_t>& order) {
   order.resize(n);
   if (n == 0) return;
 

@@ -21,8 +21,7 @@ namespace vtm_delaunay {
 //          seed  shuffle seed; the same seed gives the same order.
 // Output:  order, resized to n: a permutation of 0..n-1.
 // Complexity: O(n) (radix sort on 36-bit keys), 32 bytes of scratch per point.
-void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed,
-                        std::vector<uint32_t>& order);
+void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<uint32_t>& order);
 
 // Index of the grid cell (x, y, z), each coordinate in [0, 2^bits), along
 // the 3D Hilbert curve of that grid: a number in [0, 2^(3 bits)).

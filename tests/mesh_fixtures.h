@@ -46,7 +46,8 @@ inline vtm::TetMesh cube_mesh(double lo = 0.0, double side = 1.0) {
     for (int k = 0; k < 3; ++k) m.points.push_back(lo + side * c[k]);
   for (const auto& t : kTets) {
     uint32_t v[4] = {t[0], t[1], t[2], t[3]};
-    if (vtm::tet_volume(&m.points[3 * v[0]], &m.points[3 * v[1]], &m.points[3 * v[2]], &m.points[3 * v[3]]) < 0)
+    if (vtm::tet_volume(&m.points[3 * v[0]], &m.points[3 * v[1]], &m.points[3 * v[2]],
+                        &m.points[3 * v[3]]) < 0)
       std::swap(v[2], v[3]);
     m.tets.insert(m.tets.end(), v, v + 4);
   }

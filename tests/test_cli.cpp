@@ -129,7 +129,8 @@ TEST_CASE("vtm delaunay reads TetGen .node files") {
       for (int c = 0; c < 3; ++c) e[k][c] = m.xyz[3 * (m.tets[t + k + 1] - 1) + c] - a[c];
     volume += (e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
                e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
-               e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0])) / 6;
+               e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0])) /
+              6;
   }
   CHECK(volume == doctest::Approx(1.0));
   vtm_test::write_file(dir + "/bad.node", "3 3 0 0\n1 0 0 0\n2 1 0 0\n");

@@ -30,8 +30,8 @@ const double kPi = 3.14159265358979323846;
 
 // Polygons (0-based vertex indices), counterclockwise seen from outside.
 struct Poly {
-  std::vector<double> p;             // 3 per vertex
-  std::vector<std::vector<int>> f;   // one polygon each
+  std::vector<double> p;            // 3 per vertex
+  std::vector<std::vector<int>> f;  // one polygon each
   int add(double x, double y, double z) {
     p.insert(p.end(), {x, y, z});
     return int(p.size() / 3 - 1);
@@ -59,7 +59,8 @@ std::string off_text(const Poly& m) {
   std::ostringstream s;
   s.precision(17);
   s << "OFF\n" << m.p.size() / 3 << " " << m.f.size() << " 0\n";
-  for (size_t i = 0; i < m.p.size(); i += 3) s << m.p[i] << " " << m.p[i + 1] << " " << m.p[i + 2] << "\n";
+  for (size_t i = 0; i < m.p.size(); i += 3)
+    s << m.p[i] << " " << m.p[i + 1] << " " << m.p[i + 2] << "\n";
   for (const auto& f : m.f) {
     s << f.size();
     for (int v : f) s << " " << v;
@@ -72,7 +73,8 @@ std::string obj_text(const Poly& m) {
   std::ostringstream s;
   s.precision(17);
   s << "# written by test_cli_inspect\n";
-  for (size_t i = 0; i < m.p.size(); i += 3) s << "v " << m.p[i] << " " << m.p[i + 1] << " " << m.p[i + 2] << "\n";
+  for (size_t i = 0; i < m.p.size(); i += 3)
+    s << "v " << m.p[i] << " " << m.p[i + 1] << " " << m.p[i + 2] << "\n";
   for (const auto& f : m.f) {
     s << "f";
     for (int v : f) s << " " << v + 1;
@@ -85,7 +87,8 @@ std::string obj_text(const Poly& m) {
 Poly cube(double lo, double hi) {
   Poly m;
   for (int i = 0; i < 8; ++i) m.add(i & 1 ? hi : lo, i & 2 ? hi : lo, i & 4 ? hi : lo);
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
     m.f.push_back({q[0], q[1], q[2]});
     m.f.push_back({q[0], q[2], q[3]});
@@ -99,11 +102,13 @@ Poly torus(double R, double r, int nu, int nv) {
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nv; ++j) {
       const double u = 2 * kPi * i / nu, v = 2 * kPi * j / nv;
-      m.add((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
+      m.add((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u),
+            r * std::sin(v));
     }
   auto id = [&](int i, int j) { return (i % nu) * nv + (j % nv); };
   for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) m.f.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+    for (int j = 0; j < nv; ++j)
+      m.f.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
   return m;
 }
 
@@ -115,15 +120,16 @@ void add_sphere(Poly& m, double rad, double cz, int nu, int nv, bool inward) {
   for (int j = 1; j < nv; ++j)
     for (int i = 0; i < nu; ++i) {
       const double th = kPi * j / nv, ph = 2 * kPi * i / nu;
-      ring[(j - 1) * nu + i] =
-          m.add(rad * std::sin(th) * std::cos(ph), rad * std::sin(th) * std::sin(ph), cz + rad * std::cos(th));
+      ring[(j - 1) * nu + i] = m.add(rad * std::sin(th) * std::cos(ph),
+                                     rad * std::sin(th) * std::sin(ph), cz + rad * std::cos(th));
     }
   const int south = m.add(0, 0, cz - rad);
   auto at = [&](int j, int i) { return ring[(j - 1) * nu + (i % nu)]; };
   std::vector<std::vector<int>> f;
   for (int i = 0; i < nu; ++i) f.push_back({north, at(1, i), at(1, i + 1)});
   for (int j = 1; j + 1 < nv; ++j)
-    for (int i = 0; i < nu; ++i) f.push_back({at(j, i), at(j + 1, i), at(j + 1, i + 1), at(j, i + 1)});
+    for (int i = 0; i < nu; ++i)
+      f.push_back({at(j, i), at(j + 1, i), at(j + 1, i + 1), at(j, i + 1)});
   for (int i = 0; i < nu; ++i) f.push_back({south, at(nv - 1, i + 1), at(nv - 1, i)});
   for (auto& g : f) {
     if (inward) std::reverse(g.begin(), g.end());
@@ -138,7 +144,8 @@ double signed_volume(const std::vector<double>& p, const std::vector<int>& t) {
     const double* a = &p[3 * size_t(t[i])];
     const double* b = &p[3 * size_t(t[i + 1])];
     const double* c = &p[3 * size_t(t[i + 2])];
-    v += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+    v += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+         a[2] * (b[0] * c[1] - b[1] * c[0]);
   }
   return v / 6;
 }
@@ -162,7 +169,9 @@ std::string text_value(const std::string& out, const std::string& label) {
   std::istringstream in(out);
   std::string l;
   while (std::getline(in, l)) {
-    if (l.compare(0, label.size(), label) != 0 || l.size() <= label.size() || l[label.size()] != ' ') continue;
+    if (l.compare(0, label.size(), label) != 0 || l.size() <= label.size() ||
+        l[label.size()] != ' ')
+      continue;
     const size_t v = l.find_first_not_of(' ', label.size());
     if (v == std::string::npos) continue;
     return l.substr(v);
@@ -212,7 +221,8 @@ class JsonParser {
     throw std::runtime_error("JSON: " + what + " at offset " + std::to_string(i_));
   }
   void skip() {
-    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\t' || s_[i_] == '\r')) ++i_;
+    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\t' || s_[i_] == '\r'))
+      ++i_;
   }
   bool eat(char c) {
     skip();
@@ -246,24 +256,42 @@ class JsonParser {
       if (i_ >= s_.size()) fail("unterminated escape");
       const char e = s_[i_++];
       switch (e) {
-        case '"': out += '"'; break;
-        case '\\': out += '\\'; break;
-        case '/': out += '/'; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
-        case 'n': out += '\n'; break;
-        case 'r': out += '\r'; break;
-        case 't': out += '\t'; break;
+        case '"':
+          out += '"';
+          break;
+        case '\\':
+          out += '\\';
+          break;
+        case '/':
+          out += '/';
+          break;
+        case 'b':
+          out += '\b';
+          break;
+        case 'f':
+          out += '\f';
+          break;
+        case 'n':
+          out += '\n';
+          break;
+        case 'r':
+          out += '\r';
+          break;
+        case 't':
+          out += '\t';
+          break;
         case 'u': {
           if (i_ + 4 > s_.size()) fail("short \\u escape");
           const std::string hex = s_.substr(i_, 4);
-          if (hex.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos) fail("bad \\u escape");
+          if (hex.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)
+            fail("bad \\u escape");
           const long code = std::strtol(hex.c_str(), nullptr, 16);
           out += code < 0x80 ? char(code) : '?';
           i_ += 4;
           break;
         }
-        default: fail("bad escape");
+        default:
+          fail("bad escape");
       }
     }
   }
@@ -361,8 +389,9 @@ double jnum(const Json& j, const std::string& key) {
 
 // The keys every --json output must have.
 void check_keys(const Json& j) {
-  for (const char* k : {"vertices", "faces", "edges", "shells", "components", "voids", "euler_characteristic",
-                        "volume", "crease_edges", "corners", "lfs_min", "lfs_median", "lfs_max"})
+  for (const char* k :
+       {"vertices", "faces", "edges", "shells", "components", "voids", "euler_characteristic",
+        "volume", "crease_edges", "corners", "lfs_min", "lfs_median", "lfs_max"})
     jnum(j, k);
   for (const char* k : {"bbox_min", "bbox_max", "repairs"}) {
     const Json* v = j.get(k);
@@ -428,7 +457,8 @@ TEST_CASE("inspect a cube: counts, Euler characteristic, volume, box, 12 creases
   CHECK(text_number(text.out, "volume") == 8);
   CHECK(text_value(text.out, "bounding box min") == "-1 -1 -1");
   CHECK(text_value(text.out, "bounding box max") == "1 1 1");
-  CHECK(text_number(text.out, "bounding box diagonal") == doctest::Approx(2 * std::sqrt(3.0)).epsilon(1e-8));
+  CHECK(text_number(text.out, "bounding box diagonal") ==
+        doctest::Approx(2 * std::sqrt(3.0)).epsilon(1e-8));
   CHECK(text_number(text.out, "crease edges") == 12);
   CHECK(text_number(text.out, "crease polylines") == 12);
   CHECK(text_number(text.out, "corners") == 8);
@@ -499,7 +529,8 @@ TEST_CASE("inspect: --feature-angle and --no-features") {
   CHECK(text_number(off.out, "crease edges") == 0);
 }
 
-TEST_CASE("inspect a torus: Euler characteristic 0, genus 1, no creases, lfs about the tube radius") {
+TEST_CASE(
+    "inspect a torus: Euler characteristic 0, genus 1, no creases, lfs about the tube radius") {
   const std::string dir = vtm_test::temp_dir("inspect");
   const std::string path = dir + "/torus.off";
   const double R = 2, r = 0.5;
@@ -553,7 +584,8 @@ TEST_CASE("inspect a sphere with a spherical void (OBJ, inner shell wrongly orie
   Poly outer, inner;
   add_sphere(outer, 2, 0, 48, 24, false);
   add_sphere(inner, 1, 0, 48, 24, false);
-  const double want = signed_volume(outer.p, fan_triangles(outer)) - signed_volume(inner.p, fan_triangles(inner));
+  const double want =
+      signed_volume(outer.p, fan_triangles(outer)) - signed_volume(inner.p, fan_triangles(inner));
 
   const auto js = run_vtm("inspect --json " + quoted(path));
   REQUIRE_MESSAGE(js.exit_code == 0, js.out);
@@ -659,7 +691,8 @@ TEST_CASE("inspect: bad input 65 with file and line, missing file 66, bad option
   const std::string dir = vtm_test::temp_dir("inspect");
   // A non-numeric coordinate on line 5.
   const std::string bad = dir + "/bad.off";
-  vtm_test::write_file(bad, "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 zero\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  vtm_test::write_file(
+      bad, "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 zero\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   auto r = run_vtm("inspect " + quoted(bad));
   CHECK(r.exit_code == 65);
   CHECK_MESSAGE(r.out.find("vtm: " + bad + ":5:") != std::string::npos, r.out);
@@ -731,7 +764,8 @@ std::string find_model(const std::string& name, const std::string& dir) {
   if (file_exists(local)) return local;
   const std::string tarball = "/usr/share/doc/libcgal-dev/data.tar.gz";
   if (!file_exists(tarball)) return "";
-  const std::string cmd = "tar xzf " + tarball + " -C " + quoted(dir) + " data/meshes/" + name + " 2>/dev/null";
+  const std::string cmd =
+      "tar xzf " + tarball + " -C " + quoted(dir) + " data/meshes/" + name + " 2>/dev/null";
   if (std::system(cmd.c_str()) != 0) return "";
   const std::string got = dir + "/data/meshes/" + name;
   return file_exists(got) ? got : "";
@@ -782,7 +816,8 @@ TEST_CASE("inspect fandisk, joint and bunny00 from libcgal-demo (skipped when ab
     CAPTURE(name);
     const std::string path = find_model(name, dir);
     if (path.empty()) {
-      MESSAGE("skipped: " << name << " is neither in /tmp/models nor in libcgal-demo's data.tar.gz");
+      MESSAGE("skipped: " << name
+                          << " is neither in /tmp/models nor in libcgal-demo's data.tar.gz");
       continue;
     }
     const OffFacts want = read_off_facts(path);
@@ -794,7 +829,8 @@ TEST_CASE("inspect fandisk, joint and bunny00 from libcgal-demo (skipped when ab
     CHECK(jnum(j, "vertices") == double(want.vertices));
     CHECK(jnum(j, "faces") == double(want.faces));
     CHECK(jnum(j, "edges") == double(want.edges));
-    CHECK(jnum(j, "euler_characteristic") == double(want.vertices) - double(want.edges) + double(want.faces));
+    CHECK(jnum(j, "euler_characteristic") ==
+          double(want.vertices) - double(want.edges) + double(want.faces));
     CHECK(jnum(j, "components") == 1);
     CHECK(jnum(j, "voids") == 0);
     CHECK(jnum(j, "volume") == doctest::Approx(want.volume).epsilon(1e-9));
@@ -812,8 +848,9 @@ TEST_CASE("inspect fandisk, joint and bunny00 from libcgal-demo (skipped when ab
       CHECK(jnum(j, "crease_edges") > 0);
       CHECK(jnum(j, "corners") > 0);
     }
-    MESSAGE(name << ": " << jnum(j, "vertices") << " vertices, " << jnum(j, "crease_edges") << " crease edges, "
-                 << jnum(j, "corners") << " corners, lfs " << jnum(j, "lfs_min") << " / " << jnum(j, "lfs_median")
-                 << " / " << jnum(j, "lfs_max"));
+    MESSAGE(name << ": " << jnum(j, "vertices") << " vertices, " << jnum(j, "crease_edges")
+                 << " crease edges, " << jnum(j, "corners") << " corners, lfs "
+                 << jnum(j, "lfs_min") << " / " << jnum(j, "lfs_median") << " / "
+                 << jnum(j, "lfs_max"));
   }
 }

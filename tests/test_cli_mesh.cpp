@@ -21,7 +21,8 @@ std::string off_text(const vtm::Surface& s) {
   for (size_t v = 0; v < s.num_vertices(); ++v)
     out << s.points[3 * v] << " " << s.points[3 * v + 1] << " " << s.points[3 * v + 2] << "\n";
   for (size_t t = 0; t < s.num_triangles(); ++t)
-    out << "3 " << s.triangles[3 * t] << " " << s.triangles[3 * t + 1] << " " << s.triangles[3 * t + 2] << "\n";
+    out << "3 " << s.triangles[3 * t] << " " << s.triangles[3 * t + 1] << " "
+        << s.triangles[3 * t + 2] << "\n";
   return out.str();
 }
 
@@ -87,7 +88,9 @@ TEST_CASE("vtm mesh: a torus to every format, with the report") {
   CHECK(j.exit_code == 0);
   CHECK(j.out.find("\"radius_ratio\"") != std::string::npos);
   CHECK(j.out.find("\"vertices\"") != std::string::npos);
-  CHECK(run_vtm("mesh " + common + " -q --json " + dir + "/r.json -o " + dir + "/e.mesh").exit_code == 0);
+  CHECK(
+      run_vtm("mesh " + common + " -q --json " + dir + "/r.json -o " + dir + "/e.mesh").exit_code ==
+      0);
   CHECK(read_file(dir + "/r.json").find("\"tets\"") != std::string::npos);
 }
 
@@ -96,9 +99,9 @@ TEST_CASE("vtm mesh: exit codes, and a failed run leaves the old output alone") 
   vtm_test::write_file(dir + "/torus.off", off_text(vtm::make_torus(1.0, 0.4, 32, 12)));
   const std::string torus = dir + "/torus.off";
   CHECK(run_vtm("mesh").exit_code == 64);
-  CHECK(run_vtm("mesh " + torus).exit_code == 64);                          // no output
+  CHECK(run_vtm("mesh " + torus).exit_code == 64);  // no output
   CHECK(run_vtm("mesh " + torus + " -o x.mesh --frobnicate").exit_code == 64);
-  CHECK(run_vtm("mesh " + torus + " -o x.stl").exit_code == 64);            // not a mesh format
+  CHECK(run_vtm("mesh " + torus + " -o x.stl").exit_code == 64);  // not a mesh format
   CHECK(run_vtm("mesh " + torus + " -o x.mesh -n 2").exit_code == 64);
   CHECK(run_vtm("mesh " + torus + " -o x.mesh -k -1").exit_code == 64);
   CHECK(run_vtm("mesh " + torus + " -o x.mesh -n many").exit_code == 64);
@@ -110,16 +113,18 @@ TEST_CASE("vtm mesh: exit codes, and a failed run leaves the old output alone") 
   CHECK(run_vtm("mesh " + torus + " -o x.mesh --over-relaxation 0").exit_code == 64);
   CHECK(run_vtm("mesh " + torus + " -o x.mesh --threads many").exit_code == 64);
   // The tricks' switches are taken (and reported).
-  const auto tricks = run_vtm("mesh " + torus + " -n 300 -k 0 --no-refinement --selective 0.5 --teleport-every 2"
-                              " --capture-area 0 --no-sliver-removal --over-relaxation 1 --threads 1 -o " + dir +
-                              "/tricks.mesh");
+  const auto tricks =
+      run_vtm("mesh " + torus +
+              " -n 300 -k 0 --no-refinement --selective 0.5 --teleport-every 2"
+              " --capture-area 0 --no-sliver-removal --over-relaxation 1 --threads 1 -o " +
+              dir + "/tricks.mesh");
   CHECK(tricks.exit_code == 0);
   CHECK(tricks.out.find("over-relaxed") == std::string::npos);  // 1: the paper's update
   CHECK(tricks.out.find("selective        from iteration") != std::string::npos);
   CHECK(tricks.out.find("sliver removal") == std::string::npos);
   CHECK(tricks.out.find("improvement      ") != std::string::npos);  // on by default, reported
-  const auto plain =
-      run_vtm("mesh " + torus + " -n 300 -k 0 --no-improvement --sliver-removal -o " + dir + "/plain.mesh");
+  const auto plain = run_vtm(
+      "mesh " + torus + " -n 300 -k 0 --no-improvement --sliver-removal -o " + dir + "/plain.mesh");
   CHECK(plain.exit_code == 0);
   CHECK(plain.out.find("over-relaxed 1.2") != std::string::npos);  // the default, reported
   CHECK(plain.out.find("improvement      ") == std::string::npos);
@@ -140,7 +145,8 @@ TEST_CASE("vtm mesh: exit codes, and a failed run leaves the old output alone") 
   CHECK(read_file(dir + "/good.mesh") == "a good file\n");
 
   // An output that cannot be created: 73.
-  CHECK(run_vtm("mesh " + torus + " -n 100 --iterations 2 -q -o " + dir + "/no/such/dir/x.mesh").exit_code == 73);
+  CHECK(run_vtm("mesh " + torus + " -n 100 --iterations 2 -q -o " + dir + "/no/such/dir/x.mesh")
+            .exit_code == 73);
 }
 
 TEST_CASE("vtm demo meshes the built-in torus and reports") {

@@ -15,7 +15,9 @@ using vtm_test::run_vtm;
 
 namespace {
 
-bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+bool contains(const std::string& s, const std::string& what) {
+  return s.find(what) != std::string::npos;
+}
 
 // The number at the end of the report line starting with "  label".
 std::string figure(const std::string& report, const std::string& label) {
@@ -39,7 +41,8 @@ TEST_CASE("vtm quality reports a valid mesh in every readable format") {
   vtm::write_mesh(dir + "/m22.msh", m, msh22);
   vtm::write_mesh(dir + "/m.ele", m);
   char rr_min[64];
-  std::snprintf(rr_min, sizeof rr_min, "min  %12.6f   mean %.6f", want.radius_ratio_min, want.radius_ratio_mean);
+  std::snprintf(rr_min, sizeof rr_min, "min  %12.6f   mean %.6f", want.radius_ratio_min,
+                want.radius_ratio_mean);
   for (const std::string f : {"m.mesh", "m.vtk", "m.msh", "m22.msh", "m.ele", "m.node"}) {
     CAPTURE(f);
     const auto r = run_vtm("quality " + dir + "/" + f);
@@ -67,8 +70,10 @@ TEST_CASE("vtm quality --json and -q") {
   CHECK(j.out.rfind("{\"vertices\": 200, \"tets\": " + std::to_string(m.num_tets()), 0) == 0);
   vtm_test::write_file(dir + "/r.json", j.out);
   const auto py = vtm_test::run_command(
-      "/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d[\"valid\"], d[\"vertices\"], "
-      "sorted(d[\"time\"]))' " + dir + "/r.json");
+      "/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d[\"valid\"], "
+      "d[\"vertices\"], "
+      "sorted(d[\"time\"]))' " +
+      dir + "/r.json");
   CHECK(py.exit_code == 0);
   CHECK(py.out == "True 200 ['quality', 'read mesh']\n");
   const auto q = run_vtm("quality -q " + dir + "/m.mesh");
@@ -83,11 +88,12 @@ TEST_CASE("vtm quality --surface: the distance to the input surface") {
   const std::string dir = vtm_test::temp_dir("cli_quality_surface");
   vtm::write_mesh(dir + "/cube.mesh", vtm_test::cube_mesh(0, 1));
   // The box [-0.01, 1.01]^3 as an OFF file: 8 vertices, 12 triangles, outward.
-  vtm_test::write_file(dir + "/box.off",
-                       "OFF\n8 12 0\n-0.01 -0.01 -0.01\n1.01 -0.01 -0.01\n1.01 1.01 -0.01\n-0.01 1.01 -0.01\n"
-                       "-0.01 -0.01 1.01\n1.01 -0.01 1.01\n1.01 1.01 1.01\n-0.01 1.01 1.01\n"
-                       "3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n"
-                       "3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n");
+  vtm_test::write_file(
+      dir + "/box.off",
+      "OFF\n8 12 0\n-0.01 -0.01 -0.01\n1.01 -0.01 -0.01\n1.01 1.01 -0.01\n-0.01 1.01 -0.01\n"
+      "-0.01 -0.01 1.01\n1.01 -0.01 1.01\n1.01 1.01 1.01\n-0.01 1.01 1.01\n"
+      "3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n"
+      "3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n");
   const auto r = run_vtm("quality " + dir + "/cube.mesh --surface " + dir + "/box.off");
   INFO(r.out);
   CHECK(r.exit_code == 0);
@@ -128,9 +134,10 @@ TEST_CASE("vtm quality: an invalid mesh exits 65 and says why") {
   CHECK(contains(r.out, "is inverted"));
 
   // Two tets touching at one vertex: a non-manifold boundary vertex.
-  vtm_test::write_file(dir + "/bowtie.mesh",
-                       "MeshVersionFormatted 2\nDimension 3\nVertices\n7\n0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n"
-                       "-1 0 0 0\n0 -1 0 0\n0 0 -1 0\nTetrahedra\n2\n1 2 3 4 1\n1 5 7 6 1\nEnd\n");
+  vtm_test::write_file(
+      dir + "/bowtie.mesh",
+      "MeshVersionFormatted 2\nDimension 3\nVertices\n7\n0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n"
+      "-1 0 0 0\n0 -1 0 0\n0 0 -1 0\nTetrahedra\n2\n1 2 3 4 1\n1 5 7 6 1\nEnd\n");
   r = run_vtm("quality " + dir + "/bowtie.mesh --json");
   CHECK(r.exit_code == 65);
   CHECK(contains(r.out, "\"valid\": false"));
@@ -147,7 +154,8 @@ TEST_CASE("vtm quality: an invalid mesh exits 65 and says why") {
   // Listed triangles that are not the outward boundary: a note, still valid.
   vtm::TetMesh inward = vtm_test::cube_mesh();
   inward.triangles = vtm::boundary_triangles(inward);
-  for (size_t i = 0; i < inward.triangles.size(); i += 3) std::swap(inward.triangles[i], inward.triangles[i + 1]);
+  for (size_t i = 0; i < inward.triangles.size(); i += 3)
+    std::swap(inward.triangles[i], inward.triangles[i + 1]);
   vtm::write_mesh(dir + "/inward.msh", inward);
   r = run_vtm("quality " + dir + "/inward.msh");
   CHECK(r.exit_code == 0);
@@ -158,7 +166,8 @@ TEST_CASE("vtm quality: an invalid mesh exits 65 and says why") {
 
 TEST_CASE("vtm quality: malformed, unreadable, usage") {
   const std::string dir = vtm_test::temp_dir("cli_quality_errors");
-  vtm_test::write_file(dir + "/bad.mesh", "MeshVersionFormatted 2\nDimension 3\nVertices\n2\n0 0 0 0\n0 0 zero 0\n");
+  vtm_test::write_file(dir + "/bad.mesh",
+                       "MeshVersionFormatted 2\nDimension 3\nVertices\n2\n0 0 0 0\n0 0 zero 0\n");
   auto r = run_vtm("quality " + dir + "/bad.mesh");
   CHECK(r.exit_code == 65);
   CHECK(contains(r.out, dir + "/bad.mesh:6: expected a number for the z coordinate of vertex 2"));

@@ -1112,7 +1112,8 @@ TEST_CASE("rebuild streamed: points handed over in insertion order give the same
     size_t most_asked = 0;
     std::thread producer([&] {
       for (size_t i = 0; i < m; ++i) {
-        std::copy(&moved[3 * size_t(order[i])], &moved[3 * size_t(order[i])] + 3, &buffer[3 * size_t(order[i])]);
+        std::copy(&moved[3 * size_t(order[i])], &moved[3 * size_t(order[i])] + 3,
+                  &buffer[3 * size_t(order[i])]);
         if (i % 97 == 96 || i + 1 == m) ready.store(i + 1, std::memory_order_release);
       }
     });
@@ -1130,7 +1131,8 @@ TEST_CASE("rebuild streamed: points handed over in insertion order give the same
   D.build(p.data(), n);
   Points bad = p;
   bad[3 * 1234 + 1] = std::numeric_limits<double>::infinity();
-  CHECK_THROWS_WITH_AS(D.rebuild(bad.data(), [](size_t) {}), "point 1234 has a non-finite coordinate", Error);
+  CHECK_THROWS_WITH_AS(D.rebuild(bad.data(), [](size_t) {}),
+                       "point 1234 has a non-finite coordinate", Error);
   D.rebuild(p.data());  // and it can be built again
   CHECK(D.check() == "");
 }

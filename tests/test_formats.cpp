@@ -64,7 +64,8 @@ struct MeshioMesh {
   std::vector<double> data(const std::string& type, const std::string& name) const {
     std::vector<double> d;
     for (const MeshioBlock& b : blocks)
-      if (b.type == type && b.data.count(name)) d.insert(d.end(), b.data.at(name).begin(), b.data.at(name).end());
+      if (b.type == type && b.data.count(name))
+        d.insert(d.end(), b.data.at(name).begin(), b.data.at(name).end());
     return d;
   }
 };
@@ -90,7 +91,8 @@ print("DONE")
 )PY";
 
 // Reads the files with meshio; fails the test when python or meshio fails.
-std::map<std::string, MeshioMesh> meshio_read(const std::vector<std::string>& files, const std::string& dir) {
+std::map<std::string, MeshioMesh> meshio_read(const std::vector<std::string>& files,
+                                              const std::string& dir) {
   const std::string script = dir + "/read.py";
   vtm_test::write_file(script, kMeshioScript);
   std::string cmd = "/usr/bin/python3 " + script;
@@ -162,7 +164,8 @@ GmshBinary parse_gmsh22_binary(const std::string& bytes) {
     std::memcpy(&nodes[i].first, &bytes[p], 4);
     std::memcpy(nodes[i].second.data(), &bytes[p + 4], 24);
   }
-  std::sort(nodes.begin(), nodes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(nodes.begin(), nodes.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
   std::map<int32_t, uint32_t> index;
   for (size_t i = 0; i < n; ++i) {
     index[nodes[i].first] = uint32_t(i);
@@ -204,7 +207,8 @@ void check_same_mesh(const vtm::TetMesh& got, const vtm::TetMesh& want, bool tri
   CHECK(got.num_vertices() == want.num_vertices());
   CHECK(coordinate_mismatches(got.points, want.points) == 0);
   const std::vector<int> none;
-  CHECK(element_set<4>(got.tets, refs ? got.tet_refs : none) == element_set<4>(want.tets, refs ? want.tet_refs : none));
+  CHECK(element_set<4>(got.tets, refs ? got.tet_refs : none) ==
+        element_set<4>(want.tets, refs ? want.tet_refs : none));
   if (triangles) {
     CHECK(element_set<3>(got.triangles, refs ? got.triangle_refs : none) ==
           element_set<3>(want.triangles, refs ? want.triangle_refs : none));
@@ -248,15 +252,17 @@ TEST_CASE("every format reads back with vtm's reader, coordinates bit for bit") 
   }
 }
 
-TEST_CASE("meshio reads every format: same counts, coordinates bit for bit, elements, refs, cell data") {
+TEST_CASE(
+    "meshio reads every format: same counts, coordinates bit for bit, elements, refs, cell data") {
   const std::string dir = vtm_test::temp_dir("formats_meshio");
   const vtm::TetMesh m = vtm_test::delaunay_mesh(300, 11, true);
   REQUIRE(vtm::check_mesh(m).empty());
   vtm::WriteOptions msh22;
   msh22.msh22 = true;
-  const std::vector<std::string> files = {dir + "/m.mesh", dir + "/m.vtk", dir + "/m.vtu",
+  const std::vector<std::string> files = {dir + "/m.mesh",  dir + "/m.vtk",   dir + "/m.vtu",
                                           dir + "/m41.msh", dir + "/m22.msh", dir + "/m.ele"};
-  for (const std::string& f : files) vtm::write_mesh(f, m, f.find("m22") != std::string::npos ? msh22 : vtm::WriteOptions());
+  for (const std::string& f : files)
+    vtm::write_mesh(f, m, f.find("m22") != std::string::npos ? msh22 : vtm::WriteOptions());
   const auto read = meshio_read(files, dir);
   REQUIRE(read.size() == files.size());
 
@@ -276,9 +282,11 @@ TEST_CASE("meshio reads every format: same counts, coordinates bit for bit, elem
     CHECK(r.points.size() == m.points.size());
     CHECK(coordinate_mismatches(r.points, m.points) == 0);
     const bool vtk = f.find(".vt") != std::string::npos;
-    const bool has_triangles = !vtk && f.find(".ele") == std::string::npos;  // meshio reads no .face
+    const bool has_triangles =
+        !vtk && f.find(".ele") == std::string::npos;  // meshio reads no .face
     std::vector<int> tet_refs, tri_refs;
-    const std::vector<uint32_t> tets = r.cells("tetra", &tet_refs), tris = r.cells("triangle", &tri_refs);
+    const std::vector<uint32_t> tets = r.cells("tetra", &tet_refs),
+                                tris = r.cells("triangle", &tri_refs);
     CHECK(tets.size() == m.tets.size());
     if (vtk) {
       CHECK(tets == m.tets);  // VTK keeps the order
@@ -301,14 +309,17 @@ TEST_CASE("meshio reads every format: same counts, coordinates bit for bit, elem
   CHECK(*std::min_element(rr.begin(), rr.end()) < 0.5 * *std::max_element(rr.begin(), rr.end()));
 }
 
-TEST_CASE("gmsh reads the .msh files (4.1 and 2.2): same counts, coordinates bit for bit, elements, refs") {
+TEST_CASE(
+    "gmsh reads the .msh files (4.1 and 2.2): same counts, coordinates bit for bit, elements, "
+    "refs") {
   const std::string dir = vtm_test::temp_dir("formats_gmsh");
   const vtm::TetMesh m = vtm_test::delaunay_mesh(300, 13, true);
   for (bool v22 : {false, true}) {
     CAPTURE(v22);
     vtm::WriteOptions o;
     o.msh22 = v22;
-    const std::string in = dir + (v22 ? "/in22.msh" : "/in41.msh"), out = dir + (v22 ? "/out22.msh" : "/out41.msh");
+    const std::string in = dir + (v22 ? "/in22.msh" : "/in41.msh"),
+                      out = dir + (v22 ? "/out22.msh" : "/out41.msh");
     vtm::write_mesh(in, m, o);
     // Every element has a ref > 0, so gmsh keeps them all (with their
     // physical tags) when it saves; binary keeps every bit of the coordinates.
@@ -318,9 +329,10 @@ TEST_CASE("gmsh reads the .msh files (4.1 and 2.2): same counts, coordinates bit
     REQUIRE(r.exit_code == 0);
     CHECK(r.out.find("Error") == std::string::npos);
     CHECK(r.out.find("Done reading") != std::string::npos);
-    CHECK(r.out.find("Info    : " + std::to_string(m.num_vertices()) + " nodes") != std::string::npos);
-    CHECK(r.out.find("Info    : " + std::to_string(m.num_tets() + m.triangles.size() / 3) + " elements") !=
+    CHECK(r.out.find("Info    : " + std::to_string(m.num_vertices()) + " nodes") !=
           std::string::npos);
+    CHECK(r.out.find("Info    : " + std::to_string(m.num_tets() + m.triangles.size() / 3) +
+                     " elements") != std::string::npos);
     const GmshBinary g = parse_gmsh22_binary(vtm_test::read_file(out));
     REQUIRE(g.error == "");
     CHECK(g.points.size() == m.points.size());
@@ -354,7 +366,8 @@ TEST_CASE("gmsh reads the .msh files (4.1 and 2.2): same counts, coordinates bit
     CHECK(tets.size() == m.tets.size());
     CHECK(triangles.size() == m.triangles.size());
     CHECK(element_set<4>(tets, g.tet_refs) == element_set<4>(m.tets, m.tet_refs));
-    CHECK(element_set<3>(triangles, g.triangle_refs) == element_set<3>(m.triangles, m.triangle_refs));
+    CHECK(element_set<3>(triangles, g.triangle_refs) ==
+          element_set<3>(m.triangles, m.triangle_refs));
   }
 }
 
@@ -379,16 +392,26 @@ meshio.write(d + "/mio.mesh", m)
 # meshio's TetGen writer fails on cell data with mixed cell types: tets only.
 meshio.write(d + "/mio.ele", meshio.Mesh(m.points, [("tetra", m.cells_dict["tetra"])]))
 )PY");
-  REQUIRE(vtm_test::run_command("/usr/bin/python3 " + convert + " " + dir + " 2>/dev/null").exit_code == 0);
+  REQUIRE(
+      vtm_test::run_command("/usr/bin/python3 " + convert + " " + dir + " 2>/dev/null").exit_code ==
+      0);
   // gmsh meshes a box itself.
-  vtm_test::write_file(dir + "/box.geo",
-                       "SetFactory(\"OpenCASCADE\");\nBox(1) = {0, 0, 0, 1, 2, 3};\nMesh.MeshSizeMax = 0.5;\n");
-  REQUIRE(vtm_test::run_command("gmsh '" + dir + "/box.geo' -3 -o '" + dir + "/gmsh.msh' >/dev/null 2>&1").exit_code == 0);
-  REQUIRE(vtm_test::run_command("gmsh '" + dir + "/box.geo' -3 -format msh22 -o '" + dir + "/gmsh22.msh' >/dev/null 2>&1").exit_code == 0);
-  REQUIRE(vtm_test::run_command("gmsh '" + dir + "/box.geo' -3 -format vtk -o '" + dir + "/gmsh.vtk' >/dev/null 2>&1").exit_code == 0);
+  vtm_test::write_file(
+      dir + "/box.geo",
+      "SetFactory(\"OpenCASCADE\");\nBox(1) = {0, 0, 0, 1, 2, 3};\nMesh.MeshSizeMax = 0.5;\n");
+  REQUIRE(vtm_test::run_command("gmsh '" + dir + "/box.geo' -3 -o '" + dir +
+                                "/gmsh.msh' >/dev/null 2>&1")
+              .exit_code == 0);
+  REQUIRE(vtm_test::run_command("gmsh '" + dir + "/box.geo' -3 -format msh22 -o '" + dir +
+                                "/gmsh22.msh' >/dev/null 2>&1")
+              .exit_code == 0);
+  REQUIRE(vtm_test::run_command("gmsh '" + dir + "/box.geo' -3 -format vtk -o '" + dir +
+                                "/gmsh.vtk' >/dev/null 2>&1")
+              .exit_code == 0);
 
-  const std::vector<std::string> files = {dir + "/mio.vtk", dir + "/mio.msh", dir + "/mio.mesh", dir + "/mio.ele",
-                                          dir + "/gmsh.msh", dir + "/gmsh22.msh", dir + "/gmsh.vtk"};
+  const std::vector<std::string> files = {dir + "/mio.vtk", dir + "/mio.msh",  dir + "/mio.mesh",
+                                          dir + "/mio.ele", dir + "/gmsh.msh", dir + "/gmsh22.msh",
+                                          dir + "/gmsh.vtk"};
   const auto read = meshio_read(files, dir);
   for (const std::string& f : files) {
     CAPTURE(f);
@@ -431,8 +454,8 @@ void expect_bad(F&& read, const std::string& where, const std::string& what) {
   }
 }
 
-void bad_text(const std::string& text, vtm::MeshFormat format, const std::string& name, const std::string& where,
-              const std::string& what) {
+void bad_text(const std::string& text, vtm::MeshFormat format, const std::string& name,
+              const std::string& where, const std::string& what) {
   expect_bad([&] { vtm::read_mesh_text(text, name, format); }, where, what);
 }
 
@@ -449,32 +472,37 @@ TEST_CASE("malformed Medit files: file:line and the problem") {
   bad_text("MeshVersionFormatted 7\n", M, "a.mesh", "a.mesh:1:", "unknown MeshVersionFormatted 7");
   bad_text("MeshVersionFormatted 2\n\nDimension 2\n", M, "a.mesh", "a.mesh:3:", "only 3D");
   bad_text("MeshVersionFormatted 2\nVertices\n0\n", M, "a.mesh", "a.mesh:2:", "before Dimension");
-  bad_text(kMeditHead + "Vertices\n2\n0 0 0 0\n1 1\n", M, "a.mesh", "a.mesh:6:",
-           "unexpected end of file: expected the z coordinate of vertex 2");
-  bad_text(kMeditHead + "Vertices\n1\n0 0 x 0\n", M, "a.mesh", "a.mesh:5:",
-           "expected a number for the z coordinate of vertex 1, found \"x\"");
-  bad_text(kMeditHead + "Vertices\n1\n0 nan 0 0\n", M, "a.mesh", "a.mesh:5:",
-           "the y coordinate of vertex 1 is not a finite number");
+  bad_text(kMeditHead + "Vertices\n2\n0 0 0 0\n1 1\n", M, "a.mesh",
+           "a.mesh:6:", "unexpected end of file: expected the z coordinate of vertex 2");
+  bad_text(kMeditHead + "Vertices\n1\n0 0 x 0\n", M, "a.mesh",
+           "a.mesh:5:", "expected a number for the z coordinate of vertex 1, found \"x\"");
+  bad_text(kMeditHead + "Vertices\n1\n0 nan 0 0\n", M, "a.mesh",
+           "a.mesh:5:", "the y coordinate of vertex 1 is not a finite number");
   bad_text(kMeditHead + "Vertices\n1\n0 1e999 0 0\n", M, "a.mesh", "a.mesh:5:",
            "the y coordinate of vertex 1 \"1e999\" is out of the range of double precision");
-  bad_text(kMeditHead + "Vertices\n1\n0 0 -inf 0\n", M, "a.mesh", "a.mesh:5:", "is not a finite number (\"-inf\")");
-  bad_text(kMeditHead + "Vertices\n1\n0 0 0 0.5\n", M, "a.mesh", "a.mesh:5:", "expected an integer for the ref of vertex 1");
+  bad_text(kMeditHead + "Vertices\n1\n0 0 -inf 0\n", M, "a.mesh",
+           "a.mesh:5:", "is not a finite number (\"-inf\")");
+  bad_text(kMeditHead + "Vertices\n1\n0 0 0 0.5\n", M, "a.mesh",
+           "a.mesh:5:", "expected an integer for the ref of vertex 1");
   bad_text(kMeditHead + "Vertices\n99999999999\n", M, "a.mesh", "a.mesh:4:", "too large");
-  bad_text(kMeditHead + "Vertices\n1000000\n0 0 0 0\n", M, "a.mesh", "a.mesh:4:", "does not fit in the rest of the file");
+  bad_text(kMeditHead + "Vertices\n1000000\n0 0 0 0\n", M, "a.mesh",
+           "a.mesh:4:", "does not fit in the rest of the file");
   bad_text(kMeditHead + "Vertices\n-1\n", M, "a.mesh", "a.mesh:4:", "negative number of vertices");
   bad_text(kMeditHead + "Tetrahedra\n0\n", M, "a.mesh", "a.mesh:3:", "before Vertices");
-  bad_text(kMeditFour + "Tetrahedra\n1\n1 2 3 5 0\n", M, "a.mesh", "a.mesh:11:",
-           "vertex of tetrahedron 1: index 5 is out of range (1..4)");
-  bad_text(kMeditFour + "Triangles\n1\n0 1 2 7\n", M, "a.mesh", "a.mesh:11:",
-           "vertex of triangle 1: index 0 is out of range (1..4)");
+  bad_text(kMeditFour + "Tetrahedra\n1\n1 2 3 5 0\n", M, "a.mesh",
+           "a.mesh:11:", "vertex of tetrahedron 1: index 5 is out of range (1..4)");
+  bad_text(kMeditFour + "Triangles\n1\n0 1 2 7\n", M, "a.mesh",
+           "a.mesh:11:", "vertex of triangle 1: index 0 is out of range (1..4)");
   bad_text(kMeditFour + "Vertices\n0\n", M, "a.mesh", "a.mesh:9:", "a second Vertices section");
   bad_text(kMeditFour + "12 13\n", M, "a.mesh", "a.mesh:9:", "expected a keyword");
   const char with_nul[] = "Vertices\n1\n0 0\0 0 0\n";
-  bad_text(kMeditHead + std::string(with_nul, sizeof with_nul - 1), M, "a.mesh", "a.mesh:5:", "binary data");
+  bad_text(kMeditHead + std::string(with_nul, sizeof with_nul - 1), M, "a.mesh",
+           "a.mesh:5:", "binary data");
   bad_text("MeshVersionFormatted 2\n", M, "a.mesh", "a.mesh:1:", "expected a Vertices section");
   // Valid: comments, other sections skipped, Dimension on two lines, no End.
   const vtm::TetMesh ok = vtm::read_mesh_text(
-      "# comment\nMeshVersionFormatted 1\nDimension\n3\nVertices # four\n4\n0 0 0 1\n1 0 0 1\n0 1 0 1\n0 0 1 1\n"
+      "# comment\nMeshVersionFormatted 1\nDimension\n3\nVertices # four\n4\n0 0 0 1\n1 0 0 1\n0 1 "
+      "0 1\n0 0 1 1\n"
       "Corners\n2\n1 2\nEdges\n1\n1 2 0\nTetrahedra\n1\n1 2 3 4 7\n",
       "ok.mesh", M);
   CHECK(ok.num_vertices() == 4);
@@ -489,24 +517,33 @@ TEST_CASE("malformed VTK files") {
   const std::string pts = head + "POINTS 4 double\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
   bad_text("hello\n", V, "v.vtk", "v.vtk:1:", "not a VTK legacy file");
   bad_text("# vtk DataFile Version 3.0\ntitle\nBINARY\n", V, "v.vtk", "v.vtk:3:", "binary VTK");
-  bad_text("# vtk DataFile Version 3.0\ntitle\nASCII\nDATASET POLYDATA\n", V, "v.vtk", "v.vtk:4:",
-           "only UNSTRUCTURED_GRID");
-  bad_text(head + "POINTS 4 double\n0 0 0\n1 0 0\n", V, "v.vtk", "v.vtk:7:", "unexpected end of file");
-  bad_text(head + "POINTS 2 double\n0 0 0\n1 0 y\n", V, "v.vtk", "v.vtk:7:", "the z coordinate of point 1");
-  bad_text(pts + "CELLS 1 5\n4 0 1 2 4\n", V, "v.vtk", "v.vtk:11:", "point of cell 0: index 4 is out of range (0..3)");
-  bad_text(pts + "CELLS 1 6\n4 0 1 2 3\nCELL_TYPES 1\n10\n", V, "v.vtk", "v.vtk:10:", "does not match");
-  bad_text(pts + "CELLS 1 5\n9 0 1 2 3\n", V, "v.vtk", "v.vtk:11:", "overflows the cell list size 5");
-  bad_text(pts + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 2\n10\n10\n", V, "v.vtk", "v.vtk:12:", "CELL_TYPES lists 2 cells, CELLS 1");
-  bad_text(pts + "CELLS 1 4\n3 0 1 2\nCELL_TYPES 1\n10\n", V, "v.vtk", "v.vtk:13:", "is a tetrahedron (type 10) with 3 points");
+  bad_text("# vtk DataFile Version 3.0\ntitle\nASCII\nDATASET POLYDATA\n", V, "v.vtk",
+           "v.vtk:4:", "only UNSTRUCTURED_GRID");
+  bad_text(head + "POINTS 4 double\n0 0 0\n1 0 0\n", V, "v.vtk",
+           "v.vtk:7:", "unexpected end of file");
+  bad_text(head + "POINTS 2 double\n0 0 0\n1 0 y\n", V, "v.vtk",
+           "v.vtk:7:", "the z coordinate of point 1");
+  bad_text(pts + "CELLS 1 5\n4 0 1 2 4\n", V, "v.vtk",
+           "v.vtk:11:", "point of cell 0: index 4 is out of range (0..3)");
+  bad_text(pts + "CELLS 1 6\n4 0 1 2 3\nCELL_TYPES 1\n10\n", V, "v.vtk",
+           "v.vtk:10:", "does not match");
+  bad_text(pts + "CELLS 1 5\n9 0 1 2 3\n", V, "v.vtk",
+           "v.vtk:11:", "overflows the cell list size 5");
+  bad_text(pts + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 2\n10\n10\n", V, "v.vtk",
+           "v.vtk:12:", "CELL_TYPES lists 2 cells, CELLS 1");
+  bad_text(pts + "CELLS 1 4\n3 0 1 2\nCELL_TYPES 1\n10\n", V, "v.vtk",
+           "v.vtk:13:", "is a tetrahedron (type 10) with 3 points");
   bad_text(pts + "CELLS 1 5\n4 0 1 2 3\n", V, "v.vtk", "v.vtk:11:", "expected CELL_TYPES");
-  bad_text(pts + "CELLS 2 5\nOFFSETS vtktypeint64\n0 4\nCONNECTIVITY vtktypeint64\n0 1 2 3 0\n", V, "v.vtk",
-           "v.vtk:10:", "the last offset");
+  bad_text(pts + "CELLS 2 5\nOFFSETS vtktypeint64\n0 4\nCONNECTIVITY vtktypeint64\n0 1 2 3 0\n", V,
+           "v.vtk", "v.vtk:10:", "the last offset");
   bad_text(head + "CELLS 0 0\n", V, "v.vtk", "v.vtk:5:", "CELLS before POINTS");
   bad_text(pts + "LINES 3\n", V, "v.vtk", "v.vtk:10:", "unexpected \"LINES\"");
   // Valid: VTK 5.1 offsets, a triangle (skipped) and a tet, data ignored.
   const vtm::TetMesh ok = vtm::read_mesh_text(
-      pts + "CELLS 3 7\nOFFSETS vtktypeint64\n0 3 7\nCONNECTIVITY vtktypeint64\n0 1 2\n0 1 2 3\nCELL_TYPES 2\n5\n10\n"
-            "CELL_DATA 2\nSCALARS x double\nLOOKUP_TABLE default\n1\nnot-a-number\n",
+      pts +
+          "CELLS 3 7\nOFFSETS vtktypeint64\n0 3 7\nCONNECTIVITY vtktypeint64\n0 1 2\n0 1 2 "
+          "3\nCELL_TYPES 2\n5\n10\n"
+          "CELL_DATA 2\nSCALARS x double\nLOOKUP_TABLE default\n1\nnot-a-number\n",
       "ok.vtk", V);
   CHECK(ok.tets == std::vector<uint32_t>{0, 1, 2, 3});
   CHECK(ok.triangles.empty());
@@ -518,29 +555,40 @@ TEST_CASE("malformed Gmsh files") {
   const std::string n22 = h22 + "$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n9 0 0 1\n$EndNodes\n";
   const std::string h41 = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
   bad_text("hello\n", G, "g.msh", "g.msh:1:", "not a Gmsh file");
-  bad_text("$MeshFormat\n4.0 0 8\n$EndMeshFormat\n", G, "g.msh", "g.msh:2:", "MSH version 4.0 cannot be read");
+  bad_text("$MeshFormat\n4.0 0 8\n$EndMeshFormat\n", G, "g.msh",
+           "g.msh:2:", "MSH version 4.0 cannot be read");
   bad_text("$MeshFormat\n4.1 1 8\n$EndMeshFormat\n", G, "g.msh", "g.msh:2:", "binary MSH");
   bad_text(h22 + "$Nodes\n2\n1 0 0 0\n", G, "g.msh", "g.msh:6:", "unexpected end of file");
-  bad_text(h22 + "$Nodes\n1\n1 0 0\n$EndNodes\n", G, "g.msh", "g.msh:6:", "expected 4 numbers for a node");
-  bad_text(h22 + "$Nodes\n2\n1 0 0 0\n1 0 0 1\n$EndNodes\n", G, "g.msh", "g.msh:7:", "node tag 1 appears twice");
+  bad_text(h22 + "$Nodes\n1\n1 0 0\n$EndNodes\n", G, "g.msh",
+           "g.msh:6:", "expected 4 numbers for a node");
+  bad_text(h22 + "$Nodes\n2\n1 0 0 0\n1 0 0 1\n$EndNodes\n", G, "g.msh",
+           "g.msh:7:", "node tag 1 appears twice");
   bad_text(h22 + "$Nodes\n1\n1 0 0 0\n$EndNode\n", G, "g.msh", "g.msh:7:", "expected $EndNodes");
-  bad_text(n22 + "$Elements\n1\n1 4 2 0 1 1 2 3 4\n$EndElements\n", G, "g.msh", "g.msh:13:",
-           "node of element 1: node tag 4 is not in $Nodes");
-  bad_text(n22 + "$Elements\n1\n1 4 2 0 1 1 2 3\n$EndElements\n", G, "g.msh", "g.msh:13:", "has 3 nodes, not 4");
-  bad_text(n22 + "$Elements\n1\n1 4 7 0 1\n$EndElements\n", G, "g.msh", "g.msh:13:", "lists fewer tags than 7");
+  bad_text(n22 + "$Elements\n1\n1 4 2 0 1 1 2 3 4\n$EndElements\n", G, "g.msh",
+           "g.msh:13:", "node of element 1: node tag 4 is not in $Nodes");
+  bad_text(n22 + "$Elements\n1\n1 4 2 0 1 1 2 3\n$EndElements\n", G, "g.msh",
+           "g.msh:13:", "has 3 nodes, not 4");
+  bad_text(n22 + "$Elements\n1\n1 4 7 0 1\n$EndElements\n", G, "g.msh",
+           "g.msh:13:", "lists fewer tags than 7");
   bad_text(h22 + "$Elements\n0\n$EndElements\n", G, "g.msh", "g.msh:4:", "$Elements before $Nodes");
   bad_text(n22 + "$Comments\nhello\n", G, "g.msh", "g.msh:12:", "expected $EndComments");
-  bad_text(h41 + "$Nodes\n1 2 1 2\n3 1 0 1\n1\n0 0 0\n$EndNodes\n", G, "g.msh", "g.msh:5:",
-           "the node blocks hold 1 nodes, not 2");
-  bad_text(h41 + "$Nodes\n1 1 1 1\n3 1 0 1\n1\n0 0\n$EndNodes\n", G, "g.msh", "g.msh:8:", "expected 3 numbers for node coordinates");
-  bad_text(h41 + "$Entities\n0 0 0 1\n1 0 0 0 1 1 1 1\n$EndEntities\n", G, "g.msh", "g.msh:6:", "expected at least 9 numbers");
-  bad_text(h41 + "$Nodes\n1 1 1 1\n3 1 0 1\n1\n0 0 0\n$EndNodes\n$Elements\n1 2 1 2\n3 1 4 1\n1 1 1 1 1\n$EndElements\n", G,
-           "g.msh", "g.msh:11:", "the element blocks hold 1 elements, not 2");
+  bad_text(h41 + "$Nodes\n1 2 1 2\n3 1 0 1\n1\n0 0 0\n$EndNodes\n", G, "g.msh",
+           "g.msh:5:", "the node blocks hold 1 nodes, not 2");
+  bad_text(h41 + "$Nodes\n1 1 1 1\n3 1 0 1\n1\n0 0\n$EndNodes\n", G, "g.msh",
+           "g.msh:8:", "expected 3 numbers for node coordinates");
+  bad_text(h41 + "$Entities\n0 0 0 1\n1 0 0 0 1 1 1 1\n$EndEntities\n", G, "g.msh",
+           "g.msh:6:", "expected at least 9 numbers");
+  bad_text(h41 +
+               "$Nodes\n1 1 1 1\n3 1 0 1\n1\n0 0 0\n$EndNodes\n$Elements\n1 2 1 2\n3 1 4 1\n1 1 1 "
+               "1 1\n$EndElements\n",
+           G, "g.msh", "g.msh:11:", "the element blocks hold 1 elements, not 2");
   // Valid 2.2 with sparse node tags, a line element (skipped) and physical tags.
-  const vtm::TetMesh ok = vtm::read_mesh_text(
-      n22 + "$PhysicalNames\n1\n3 5 \"v\"\n$EndPhysicalNames\n$Elements\n3\n1 1 2 0 1 1 2\n2 2 2 3 1 1 2 3\n"
-            "3 4 2 5 1 1 2 3 9\n$EndElements\n",
-      "ok.msh", G);
+  const vtm::TetMesh ok =
+      vtm::read_mesh_text(n22 +
+                              "$PhysicalNames\n1\n3 5 \"v\"\n$EndPhysicalNames\n$Elements\n3\n1 1 "
+                              "2 0 1 1 2\n2 2 2 3 1 1 2 3\n"
+                              "3 4 2 5 1 1 2 3 9\n$EndElements\n",
+                          "ok.msh", G);
   CHECK(ok.tets == std::vector<uint32_t>{0, 1, 2, 3});
   CHECK(ok.tet_refs == std::vector<int>{5});
   CHECK(ok.triangles == std::vector<uint32_t>{0, 1, 2});
@@ -548,9 +596,10 @@ TEST_CASE("malformed Gmsh files") {
 }
 
 TEST_CASE("malformed TetGen files") {
-  auto bad = [](const std::string& node, const std::string& ele, const std::string& face, const std::string& where,
-                const std::string& what) {
-    expect_bad([&] { vtm::read_tetgen_text(node, "t.node", ele, "t.ele", face, "t.face"); }, where, what);
+  auto bad = [](const std::string& node, const std::string& ele, const std::string& face,
+                const std::string& where, const std::string& what) {
+    expect_bad([&] { vtm::read_tetgen_text(node, "t.node", ele, "t.ele", face, "t.face"); }, where,
+               what);
   };
   const std::string node = "# c\n4 3 0 0\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n";
   const std::string ele = "1 4 1\n1 1 2 3 4 2\n";
@@ -558,19 +607,25 @@ TEST_CASE("malformed TetGen files") {
   bad("2 3 0 0\n1 0 0 0\n3 0 0 1\n", ele, "", "t.node:3:", "point index 3, expected 2");
   bad("2 3 0 0\n5 0 0 0\n", ele, "", "t.node:2:", "the first point index is 5");
   bad("1 3 1 0\n1 0 0 0\n", ele, "", "t.node:2:", "expected 5 numbers for a point, found 4");
-  bad(node, "1 4 0\n1 1 2 3 5\n", "", "t.ele:2:", "vertex of tetrahedron 1: index 5 is out of range (1..4)");
-  bad(node, "1 4 1\n1 1 2 3 4 2.5\n", "", "t.ele:2:", "region attribute of tetrahedron 1 is not an integer");
-  bad(node, "2 4 0\n1 1 2 3 4\n", "", "t.ele:2:", "unexpected end of file: expected tetrahedron 2 of 2");
+  bad(node, "1 4 0\n1 1 2 3 5\n", "",
+      "t.ele:2:", "vertex of tetrahedron 1: index 5 is out of range (1..4)");
+  bad(node, "1 4 1\n1 1 2 3 4 2.5\n", "",
+      "t.ele:2:", "region attribute of tetrahedron 1 is not an integer");
+  bad(node, "2 4 0\n1 1 2 3 4\n", "",
+      "t.ele:2:", "unexpected end of file: expected tetrahedron 2 of 2");
   bad(node, "1 6 0\n", "", "t.ele:1:", "6 nodes per tetrahedron");
-  bad(node, ele, "1 1\n1 1 2 9 0\n", "t.face:2:", "vertex of face 1: index 9 is out of range (1..4)");
-  const vtm::TetMesh ok = vtm::read_tetgen_text(node, "t.node", ele, "t.ele", "1 1\n1 1 3 2 -1 1 -1\n", "t.face");
+  bad(node, ele, "1 1\n1 1 2 9 0\n",
+      "t.face:2:", "vertex of face 1: index 9 is out of range (1..4)");
+  const vtm::TetMesh ok =
+      vtm::read_tetgen_text(node, "t.node", ele, "t.ele", "1 1\n1 1 3 2 -1 1 -1\n", "t.face");
   CHECK(ok.tets == std::vector<uint32_t>{0, 1, 2, 3});
   CHECK(ok.tet_refs == std::vector<int>{2});
   CHECK(ok.triangles == std::vector<uint32_t>{0, 2, 1});
   CHECK(ok.triangle_refs == std::vector<int>{-1});
   // 0-based files.
-  const vtm::TetMesh zero = vtm::read_tetgen_text("4 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n3 0 0 1\n", "z.node",
-                                                  "1 4 0\n0 0 1 2 3\n", "z.ele", "", "z.face");
+  const vtm::TetMesh zero =
+      vtm::read_tetgen_text("4 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n3 0 0 1\n", "z.node",
+                            "1 4 0\n0 0 1 2 3\n", "z.ele", "", "z.face");
   CHECK(zero.tets == std::vector<uint32_t>{0, 1, 2, 3});
 }
 
@@ -591,10 +646,12 @@ TEST_CASE("read_mesh: formats by extension, unreadable files") {
   CHECK(code([] { vtm::mesh_format_from_path("x.stl"); }) == vtm::Error::Code::Usage);
   CHECK(code([] { vtm::mesh_format_from_path("dir.mesh/x"); }) == vtm::Error::Code::Usage);
   CHECK(code([] { vtm::read_mesh("/nonexistent/x.mesh"); }) == vtm::Error::Code::CannotOpen);
-  CHECK(code([] { vtm::read_mesh_text("", "x", vtm::MeshFormat::TetGen); }) == vtm::Error::Code::Usage);
+  CHECK(code([] { vtm::read_mesh_text("", "x", vtm::MeshFormat::TetGen); }) ==
+        vtm::Error::Code::Usage);
   const std::string dir = vtm_test::temp_dir("formats_open");
   vtm_test::write_file(dir + "/only.node", "4 3 0 0\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n");
-  CHECK(code([&] { vtm::read_mesh(dir + "/only.ele"); }) == vtm::Error::Code::CannotOpen);  // no .ele
+  CHECK(code([&] { vtm::read_mesh(dir + "/only.ele"); }) ==
+        vtm::Error::Code::CannotOpen);  // no .ele
   CHECK(code([&] { vtm::read_mesh(dir + ".mesh"); }) == vtm::Error::Code::CannotOpen);
   // A directory named like a mesh cannot be read.
   REQUIRE(vtm_test::run_command("mkdir '" + dir + "/d.mesh'").exit_code == 0);
@@ -618,11 +675,13 @@ TEST_CASE("truncated and mutated files read or fail with BadInput, never anythin
     std::string file;
     vtm::MeshFormat format;
   };
-  const std::vector<Case> cases = {{"c.mesh", vtm::MeshFormat::Medit}, {"c.vtk", vtm::MeshFormat::Vtk},
-                                   {"c.msh", vtm::MeshFormat::Msh}, {"c22.msh", vtm::MeshFormat::Msh},
-                                   {"c.ele", vtm::MeshFormat::TetGen}, {"c.node", vtm::MeshFormat::TetGen},
-                                   {"c.face", vtm::MeshFormat::TetGen}};
-  const std::string node = vtm_test::read_file(dir + "/c.node"), ele = vtm_test::read_file(dir + "/c.ele"),
+  const std::vector<Case> cases = {
+      {"c.mesh", vtm::MeshFormat::Medit}, {"c.vtk", vtm::MeshFormat::Vtk},
+      {"c.msh", vtm::MeshFormat::Msh},    {"c22.msh", vtm::MeshFormat::Msh},
+      {"c.ele", vtm::MeshFormat::TetGen}, {"c.node", vtm::MeshFormat::TetGen},
+      {"c.face", vtm::MeshFormat::TetGen}};
+  const std::string node = vtm_test::read_file(dir + "/c.node"),
+                    ele = vtm_test::read_file(dir + "/c.ele"),
                     face = vtm_test::read_file(dir + "/c.face");
   size_t ok = 0, bad = 0, other = 0;
   auto attempt = [&](const Case& c, const std::string& text) {
@@ -644,7 +703,8 @@ TEST_CASE("truncated and mutated files read or fail with BadInput, never anythin
     } catch (const vtm::Error& e) {
       const std::string msg = e.what();
       const bool named = c.format == vtm::MeshFormat::TetGen
-                             ? msg.rfind("c.node:", 0) == 0 || msg.rfind("c.ele:", 0) == 0 || msg.rfind("c.face:", 0) == 0
+                             ? msg.rfind("c.node:", 0) == 0 || msg.rfind("c.ele:", 0) == 0 ||
+                                   msg.rfind("c.face:", 0) == 0
                              : msg.rfind(c.file + ":", 0) == 0;
       if (e.code() == vtm::Error::Code::BadInput && named)
         ++bad;
@@ -767,7 +827,8 @@ TEST_CASE("atomic writes: TetGen's three files are replaced together or not at a
   vtm::TetMesh small = vtm_test::cube_mesh();
   small.triangles = vtm::boundary_triangles(small);
   vtm::write_mesh(dir + "/t.ele", small);
-  const std::string old_node = vtm_test::read_file(dir + "/t.node"), old_ele = vtm_test::read_file(dir + "/t.ele"),
+  const std::string old_node = vtm_test::read_file(dir + "/t.node"),
+                    old_ele = vtm_test::read_file(dir + "/t.ele"),
                     old_face = vtm_test::read_file(dir + "/t.face");
   const std::vector<std::string> files = list_dir(dir);
   {

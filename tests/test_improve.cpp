@@ -58,7 +58,8 @@ vtm::TetMesh tets_around_an_edge(int k, double h) {
   }
   for (uint32_t i = 0; i < uint32_t(k); ++i) {
     uint32_t q[4] = {0, 1, 2 + i, 2 + (i + 1) % uint32_t(k)};
-    if (vtm::tet_volume(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]], &m.points[3 * q[3]]) < 0)
+    if (vtm::tet_volume(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]],
+                        &m.points[3 * q[3]]) < 0)
       std::swap(q[2], q[3]);
     m.tets.insert(m.tets.end(), q, q + 4);
   }
@@ -85,8 +86,8 @@ TEST_CASE("edge removal: the 3-2 flip and larger rings where they raise quality,
     REQUIRE(m.num_tets() == tets_after);
     check_valid(m);
     CHECK(std::abs(volume(m) - v0) < 1e-12);
-    CHECK(triangle_set(vtm::boundary_triangles(m)) == boundary);   // the boundary is untouched
-    CHECK(m.tet_refs == std::vector<int>(tets_after, 7));           // refs follow the tets
+    CHECK(triangle_set(vtm::boundary_triangles(m)) == boundary);  // the boundary is untouched
+    CHECK(m.tet_refs == std::vector<int>(tets_after, 7));         // refs follow the tets
     for (size_t t = 0; t < m.num_tets(); ++t) {  // ab is gone: no tet has both a (0) and b (1)
       const uint32_t* q = &m.tets[4 * t];
       CHECK_FALSE((std::count(q, q + 4, 0u) == 1 && std::count(q, q + 4, 1u) == 1));
@@ -127,7 +128,8 @@ TEST_CASE("edge removal: the 3-2 flip and larger rings where they raise quality,
   }
 }
 
-TEST_CASE("improvement of a torus mesh: higher mean, no lower minimum, same boundary, surface kept") {
+TEST_CASE(
+    "improvement of a torus mesh: higher mean, no lower minimum, same boundary, surface kept") {
   const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
   vtm::Options o;
   o.vertices = 1000;
@@ -150,9 +152,9 @@ TEST_CASE("improvement of a torus mesh: higher mean, no lower minimum, same boun
   const vtm::ImproveStats s = vtm::improve_mesh(m, freedom, &tree);
   check_valid(m);
   const auto before = min_mean(delaunay), after = min_mean(m);
-  MESSAGE("radius ratio min / mean: " << before.first << " / " << before.second << " -> " << after.first
-                                      << " / " << after.second << "; " << s.flips << " flips, " << s.moves
-                                      << " moves");
+  MESSAGE("radius ratio min / mean: " << before.first << " / " << before.second << " -> "
+                                      << after.first << " / " << after.second << "; " << s.flips
+                                      << " flips, " << s.moves << " moves");
   CHECK(s.flips > 0);
   CHECK(s.moves > 0);
   CHECK(after.second > before.second + 0.005);

@@ -51,7 +51,8 @@ vtm::Surface subdivided(const vtm::Surface& s) {
     auto it = mid.find(key);
     if (it != mid.end()) return it->second;
     const uint32_t v = uint32_t(out.num_vertices());
-    for (int k = 0; k < 3; ++k) out.points.push_back(0.5 * (out.points[3 * a + k] + out.points[3 * b + k]));
+    for (int k = 0; k < 3; ++k)
+      out.points.push_back(0.5 * (out.points[3 * a + k] + out.points[3 * b + k]));
     mid.emplace(key, v);
     return v;
   };
@@ -74,7 +75,9 @@ double brute_distance(const double* p, const double* a, const double* b, const d
   auto sub = [](const double* x, const double* y, double* r) {
     for (int k = 0; k < 3; ++k) r[k] = x[k] - y[k];
   };
-  auto dot = [](const double* x, const double* y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+  auto dot = [](const double* x, const double* y) {
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+  };
   auto cross = [](const double* x, const double* y, double* r) {
     r[0] = x[1] * y[2] - x[2] * y[1];
     r[1] = x[2] * y[0] - x[0] * y[2];
@@ -130,8 +133,10 @@ void check_grid(const vtm::Surface& s, Expect expect) {
         at(i, j, k) = in;
         inside_count += in;
         const int e = expect(i, j, k);
-        if (e < 0) ++on_surface;
-        else if (e != in) ++wrong;
+        if (e < 0)
+          ++on_surface;
+        else if (e != in)
+          ++wrong;
       }
   CHECK(wrong == 0);
   CHECK(on_surface > 0);  // the test must exercise the degenerate cases
@@ -221,16 +226,18 @@ TEST_CASE("inside: two disjoint tori, against the analytic tori") {
 
 TEST_CASE("inside_line agrees with inside on 64^3 grids through vertices and edges") {
   SUBCASE("boxes: a void, a second component") {
-    vtm::Surface s = vtm::merge_surfaces({box(4, 4, 4, 40, 40, 40, 9), vtm::flipped(box(12, 12, 12, 28, 28, 28, 4)),
+    vtm::Surface s = vtm::merge_surfaces({box(4, 4, 4, 40, 40, 40, 9),
+                                          vtm::flipped(box(12, 12, 12, 28, 28, 28, 4)),
                                           box(44, 8, 20, 60, 56, 36, 4)});
     vtm::check_surface(s);
     auto in_box = [](int i, int j, int k, int x0, int y0, int z0, int x1, int y1, int z1) {
-      if (i < x0 || i > x1 || j < y0 || j > y1 || k < z0 || k > z1) return 0;  // outside
+      if (i < x0 || i > x1 || j < y0 || j > y1 || k < z0 || k > z1) return 0;         // outside
       if (i == x0 || i == x1 || j == y0 || j == y1 || k == z0 || k == z1) return -1;  // on it
       return 1;
     };
     check_grid(s, [&](int i, int j, int k) {
-      const int a = in_box(i, j, k, 4, 4, 4, 40, 40, 40), v = in_box(i, j, k, 12, 12, 12, 28, 28, 28),
+      const int a = in_box(i, j, k, 4, 4, 4, 40, 40, 40),
+                v = in_box(i, j, k, 12, 12, 12, 28, 28, 28),
                 c = in_box(i, j, k, 44, 8, 20, 60, 56, 36);
       if (a < 0 || v < 0 || c < 0) return -1;
       return int((a == 1 && v == 0) || c == 1);
@@ -285,17 +292,21 @@ TEST_CASE("AabbTree: closest point, box and line queries against brute force") {
       const double p[3] = {u(rng), u(rng), u(rng)};
       double best = INFINITY;
       for (size_t t = 0; t < s.num_triangles(); ++t)
-        best = std::min(best, brute_distance(p, &s.points[3 * s.triangles[3 * t]], &s.points[3 * s.triangles[3 * t + 1]],
+        best = std::min(best, brute_distance(p, &s.points[3 * s.triangles[3 * t]],
+                                             &s.points[3 * s.triangles[3 * t + 1]],
                                              &s.points[3 * s.triangles[3 * t + 2]]));
       const vtm::AabbTree::Closest c = tree.closest(p);
       bad_dist += std::fabs(c.distance - best) > 1e-12;
-      const double dq = std::sqrt((p[0] - c.point[0]) * (p[0] - c.point[0]) + (p[1] - c.point[1]) * (p[1] - c.point[1]) +
+      const double dq = std::sqrt((p[0] - c.point[0]) * (p[0] - c.point[0]) +
+                                  (p[1] - c.point[1]) * (p[1] - c.point[1]) +
                                   (p[2] - c.point[2]) * (p[2] - c.point[2]));
       const uint32_t* tv = &s.triangles[3 * size_t(c.triangle)];
-      const double on = brute_distance(c.point, &s.points[3 * tv[0]], &s.points[3 * tv[1]], &s.points[3 * tv[2]]);
+      const double on =
+          brute_distance(c.point, &s.points[3 * tv[0]], &s.points[3 * tv[1]], &s.points[3 * tv[2]]);
       bad_point += std::fabs(dq - c.distance) > 1e-12 || on > 1e-12;
       // A hint does not change the answer; a tight bound finds nothing.
-      CHECK(tree.closest(p, INFINITY, uint32_t(i % s.num_triangles())).distance == doctest::Approx(c.distance));
+      CHECK(tree.closest(p, INFINITY, uint32_t(i % s.num_triangles())).distance ==
+            doctest::Approx(c.distance));
       CHECK(tree.closest(p, c.sq_distance * 0.999).triangle == vtm::AabbTree::kNone);
     }
     CHECK(bad_dist == 0);
@@ -319,7 +330,8 @@ TEST_CASE("AabbTree: closest point, box and line queries against brute force") {
       for (size_t t = 0; t < s.num_triangles(); ++t) {
         double tl[3], th[3];
         tri_box(t, tl, th);
-        if (tl[0] <= hi[0] && lo[0] <= th[0] && tl[1] <= hi[1] && lo[1] <= th[1] && tl[2] <= hi[2] && lo[2] <= th[2])
+        if (tl[0] <= hi[0] && lo[0] <= th[0] && tl[1] <= hi[1] && lo[1] <= th[1] &&
+            tl[2] <= hi[2] && lo[2] <= th[2])
           expect.push_back(uint32_t(t));
       }
       std::vector<uint32_t> got = tree.triangles_in_box(lo, hi);
@@ -331,8 +343,8 @@ TEST_CASE("AabbTree: closest point, box and line queries against brute force") {
       for (size_t t = 0; t < s.num_triangles(); ++t) {
         double tl[3], th[3];
         tri_box(t, tl, th);
-        if (tl[v1] <= c[v1] && c[v1] <= th[v1] && tl[v2] <= c[v2] && c[v2] <= th[v2] && tl[axis] <= hi[axis] &&
-            lo[axis] <= th[axis])
+        if (tl[v1] <= c[v1] && c[v1] <= th[v1] && tl[v2] <= c[v2] && c[v2] <= th[v2] &&
+            tl[axis] <= hi[axis] && lo[axis] <= th[axis])
           expect.push_back(uint32_t(t));
       }
       got = tree.triangles_on_line(axis, c, lo[axis], hi[axis]);

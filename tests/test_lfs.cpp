@@ -59,7 +59,8 @@ TEST_CASE("torus: lfs = tube radius") {
 }
 
 TEST_CASE("hollow sphere: lfs = half the gap") {
-  const vtm::Surface hollow = vtm::merge_surfaces({vtm::make_sphere(2.0, 4), vtm::flipped(vtm::make_sphere(1.6, 4))});
+  const vtm::Surface hollow =
+      vtm::merge_surfaces({vtm::make_sphere(2.0, 4), vtm::flipped(vtm::make_sphere(1.6, 4))});
   vtm::LocalFeatureSize lfs;
   lfs.build(hollow);
   // At the samples the poles sit straight across the gap: within 5%.

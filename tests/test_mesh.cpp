@@ -198,7 +198,8 @@ TEST_CASE("the Eigen overload gives the same mesh") {
   for (size_t i = 0; i < m.num_vertices(); ++i)
     for (int k = 0; k < 3; ++k) CHECK(TV(Eigen::Index(i), k) == m.points[3 * i + size_t(k)]);
   for (size_t i = 0; i < m.num_tets(); ++i)
-    for (int k = 0; k < 4; ++k) CHECK(uint32_t(TT(Eigen::Index(i), k)) == m.tets[4 * i + size_t(k)]);
+    for (int k = 0; k < 4; ++k)
+      CHECK(uint32_t(TT(Eigen::Index(i), k)) == m.tets[4 * i + size_t(k)]);
   Eigen::MatrixXi bad = F;
   bad(3, 1) = int(V.rows());
   CHECK_THROWS_AS(vtm::mesh(V, bad, TV, TT, nullptr, o), vtm::Error);
@@ -224,7 +225,9 @@ TEST_CASE("errors: invalid surfaces, bad options, cancellation") {
   CHECK(code_of([&] { vtm::mesh(torus, o); }) == vtm::Error::Code::Usage);
   o = uniform(200);
   int calls = 0;
-  o.progress = [&](const vtm::Progress& p) { return ++calls < 3 || std::string(p.phase) != "optimise"; };
+  o.progress = [&](const vtm::Progress& p) {
+    return ++calls < 3 || std::string(p.phase) != "optimise";
+  };
   CHECK(code_of([&] { vtm::mesh(torus, o); }) == vtm::Error::Code::Cancelled);
 }
 
@@ -248,7 +251,8 @@ TEST_CASE("the tricks of §3.6: each runs, keeps the mesh valid, and does its jo
   const vtm::TetMesh without = vtm::mesh(torus, o, &without_info);
   check_valid(with);
   check_valid(without);
-  MESSAGE("min radius ratio: " << min_rr(without) << " without sliver removal, " << min_rr(with) << " with");
+  MESSAGE("min radius ratio: " << min_rr(without) << " without sliver removal, " << min_rr(with)
+                               << " with");
   // Sliver removal: the worst tet gets better, and no sliver is left.
   CHECK(with_info.sliver_moves > 0);
   CHECK(min_rr(with) > min_rr(without));
@@ -283,8 +287,8 @@ static std::pair<double, int> interior_quality(const vtm::TetMesh& m) {
   for (size_t t = 0; t < m.num_tets(); ++t) {
     const uint32_t* q = &m.tets[4 * t];
     if (on_boundary[q[0]] || on_boundary[q[1]] || on_boundary[q[2]] || on_boundary[q[3]]) continue;
-    const double r = vtm::tet_radius_ratio(&m.points[3 * q[0]], &m.points[3 * q[1]], &m.points[3 * q[2]],
-                                           &m.points[3 * q[3]]);
+    const double r = vtm::tet_radius_ratio(&m.points[3 * q[0]], &m.points[3 * q[1]],
+                                           &m.points[3 * q[2]], &m.points[3 * q[3]]);
     worst = std::min(worst, r);
     bad += r < 0.3;
   }
@@ -302,8 +306,9 @@ TEST_CASE("selective optimisation: fewer vertex updates, a valid mesh without sl
   check_valid(sel);
   CHECK(full_info.selective_from == 0);
   CHECK(sel_info.selective_from > 0);
-  MESSAGE("vertex updates " << full_info.vertex_updates << " -> " << sel_info.vertex_updates << ", sample walks "
-                            << full_info.sample_walks << " -> " << sel_info.sample_walks << ", mean radius ratio "
+  MESSAGE("vertex updates " << full_info.vertex_updates << " -> " << sel_info.vertex_updates
+                            << ", sample walks " << full_info.sample_walks << " -> "
+                            << sel_info.sample_walks << ", mean radius ratio "
                             << mean_radius_ratio(full) << " -> " << mean_radius_ratio(sel));
   CHECK(sel_info.vertex_updates < 0.8 * double(full_info.vertex_updates));
   CHECK(sel_info.sample_walks < full_info.sample_walks);
@@ -349,11 +354,12 @@ TEST_CASE("teleportation: fewer bad interior tets, a better worst one, the budge
     check_valid(on);
     CHECK(off_info.teleported == 0);
     CHECK(on_info.teleported > 0);
-    CHECK(std::abs(double(on.num_vertices()) - double(off.num_vertices())) <= 10);  // the budget is kept
+    CHECK(std::abs(double(on.num_vertices()) - double(off.num_vertices())) <=
+          10);  // the budget is kept
     const auto [w0, b0] = interior_quality(off);
     const auto [w1, b1] = interior_quality(on);
-    MESSAGE("seed " << seed << ": interior tets below 0.3 " << b0 << " -> " << b1 << ", worst " << w0 << " -> " << w1
-                    << " (" << on_info.teleported << " teleported)");
+    MESSAGE("seed " << seed << ": interior tets below 0.3 " << b0 << " -> " << b1 << ", worst "
+                    << w0 << " -> " << w1 << " (" << on_info.teleported << " teleported)");
     worst_off = std::min(worst_off, w0);
     worst_on = std::min(worst_on, w1);
     bad_off += b0;
@@ -363,7 +369,8 @@ TEST_CASE("teleportation: fewer bad interior tets, a better worst one, the budge
   CHECK(worst_on > worst_off);
 }
 
-TEST_CASE("capture threshold: interior vertices stop jumping onto the surface late in the optimisation") {
+TEST_CASE(
+    "capture threshold: interior vertices stop jumping onto the surface late in the optimisation") {
   // Without it, some 28 interior vertices of the torus become boundary
   // vertices after the boundary balancing is over, each a jump of most of
   // an edge that the last iterations must absorb; with it, 0 to 8.
@@ -375,9 +382,10 @@ TEST_CASE("capture threshold: interior vertices stop jumping onto the surface la
     const auto [paper, m, paper_info, info] =
         mesh_before_and_after(torus, o, [](vtm::Options& x) { x.capture_area = 0.1; });
     check_valid(m);
-    MESSAGE("seed " << seed << ": late captures " << paper_info.late_captures << " -> " << info.late_captures
-                    << " (" << info.captures_refused << " refusals), mean radius ratio " << mean_radius_ratio(paper)
-                    << " -> " << mean_radius_ratio(m));
+    MESSAGE("seed " << seed << ": late captures " << paper_info.late_captures << " -> "
+                    << info.late_captures << " (" << info.captures_refused
+                    << " refusals), mean radius ratio " << mean_radius_ratio(paper) << " -> "
+                    << mean_radius_ratio(m));
     CHECK(paper_info.captures_refused == 0);
     CHECK(info.captures_refused > 0);
     CHECK(paper_info.late_captures >= 10);
@@ -405,9 +413,10 @@ TEST_CASE("over-relaxation: a better mesh in fewer iterations than the paper's u
     o.iterations = 50;
     const vtm::TetMesh paper50 = vtm::mesh(torus, o);
     check_valid(relaxed);
-    const double r = mean_radius_ratio(relaxed), p40 = mean_radius_ratio(paper40), p50 = mean_radius_ratio(paper50);
-    MESSAGE("seed " << seed << ": mean radius ratio, w = 1.2 in 40 iterations " << r << "; w = 1 in 40 " << p40
-                    << ", in 50 " << p50);
+    const double r = mean_radius_ratio(relaxed), p40 = mean_radius_ratio(paper40),
+                 p50 = mean_radius_ratio(paper50);
+    MESSAGE("seed " << seed << ": mean radius ratio, w = 1.2 in 40 iterations " << r
+                    << "; w = 1 in 40 " << p40 << ", in 50 " << p50);
     CHECK(r > p40);
     CHECK(r > p50);
     CHECK(vtm::quality_report(relaxed, &torus).slivers == 0);

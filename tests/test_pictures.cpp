@@ -149,7 +149,8 @@ vtm::TetMesh cube6() {
     for (int k = 0; k < 3; ++k) m.points.push_back(c[k]);
   for (const auto& t : kTets) {
     uint32_t v[4] = {t[0], t[1], t[2], t[3]};
-    if (vtm::tet_volume(&m.points[3 * v[0]], &m.points[3 * v[1]], &m.points[3 * v[2]], &m.points[3 * v[3]]) < 0)
+    if (vtm::tet_volume(&m.points[3 * v[0]], &m.points[3 * v[1]], &m.points[3 * v[2]],
+                        &m.points[3 * v[3]]) < 0)
       std::swap(v[2], v[3]);
     m.tets.insert(m.tets.end(), v, v + 4);
   }
@@ -177,7 +178,8 @@ vtm::TetMesh grid_delaunay(int n, uint64_t seed) {
 // Independently of the library: the boundary faces of the kept tets
 // (centroid . normal < offset) whose outward normal has a negative dot
 // product with the view direction.
-size_t expected_faces(const vtm::TetMesh& m, const double normal[3], double offset, const double view[3]) {
+size_t expected_faces(const vtm::TetMesh& m, const double normal[3], double offset,
+                      const double view[3]) {
   std::map<std::array<uint32_t, 3>, std::vector<std::pair<size_t, int>>> faces;
   const double* P = m.points.data();
   for (size_t t = 0; t < m.num_tets(); ++t) {
@@ -204,7 +206,8 @@ size_t expected_faces(const vtm::TetMesh& m, const double normal[3], double offs
     const double* o = P + 3 * opposite;
     const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double nf[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    double nf[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                    u[0] * v[1] - u[1] * v[0]};
     const double side = nf[0] * (o[0] - a[0]) + nf[1] * (o[1] - a[1]) + nf[2] * (o[2] - a[2]);
     const double facing = nf[0] * view[0] + nf[1] * view[1] + nf[2] * view[2];
     // Outward is away from the opposite vertex.
@@ -242,7 +245,8 @@ TEST_CASE("histogram: one bar per bin, heights proportional to the counts, label
       CHECK(std::fabs(h[i] - scale * double(counts[i])) <= 0.011);
     }
   };
-  check_heights(s.heights.at("rr-a"), r.radius_ratio_histogram.data(), r.radius_ratio_histogram.size());
+  check_heights(s.heights.at("rr-a"), r.radius_ratio_histogram.data(),
+                r.radius_ratio_histogram.size());
   check_heights(s.heights.at("dh-a"), r.dihedral_histogram.data(), r.dihedral_histogram.size());
   char label[64];
   std::snprintf(label, sizeof label, "min %.3f", r.radius_ratio_min);
@@ -355,10 +359,8 @@ TEST_CASE("cutaway: a Delaunay mesh, the visible kept-set boundary faces for pla
   struct Case {
     double normal[3], offset, view[3];
   } cases[] = {
-      {{1, 0, 0}, 3.0, {-1, -0.6, -0.8}},
-      {{0, 0, 1}, 1.4, {0.3, 0.2, -1}},
-      {{1, 1, 1}, 5.5, {-0.7, -0.2, -0.5}},
-      {{0, -1, 0}, -2.0, {0, 1, 0}},
+      {{1, 0, 0}, 3.0, {-1, -0.6, -0.8}},   {{0, 0, 1}, 1.4, {0.3, 0.2, -1}},
+      {{1, 1, 1}, 5.5, {-0.7, -0.2, -0.5}}, {{0, -1, 0}, -2.0, {0, 1, 0}},
       {{2, -1, 0.5}, 0.0, {-1, 0.5, -0.1}},
   };
   for (const Case& c : cases) {
@@ -402,12 +404,15 @@ TEST_CASE("cutaway: the painter's algorithm paints the nearer tet last") {
     for (int k = 0; k < 3; ++k) m.points.push_back(flat[i][k]);
   for (uint32_t base : {0u, 4u}) {
     uint32_t v[4] = {base, base + 1, base + 2, base + 3};
-    if (vtm::tet_volume(&m.points[3 * v[0]], &m.points[3 * v[1]], &m.points[3 * v[2]], &m.points[3 * v[3]]) < 0)
+    if (vtm::tet_volume(&m.points[3 * v[0]], &m.points[3 * v[1]], &m.points[3 * v[2]],
+                        &m.points[3 * v[3]]) < 0)
       std::swap(v[2], v[3]);
     m.tets.insert(m.tets.end(), v, v + 4);
   }
-  const double rr_regular = vtm::tet_radius_ratio(&m.points[0], &m.points[3], &m.points[6], &m.points[9]);
-  const double rr_flat = vtm::tet_radius_ratio(&m.points[12], &m.points[15], &m.points[18], &m.points[21]);
+  const double rr_regular =
+      vtm::tet_radius_ratio(&m.points[0], &m.points[3], &m.points[6], &m.points[9]);
+  const double rr_flat =
+      vtm::tet_radius_ratio(&m.points[12], &m.points[15], &m.points[18], &m.points[21]);
   REQUIRE(rr_regular > 0.99);
   REQUIRE(rr_flat < 0.5);
   vtm::CutawayOptions o;
@@ -521,7 +526,8 @@ TEST_CASE("CLI: vtm quality --histogram --cutaway --compare") {
   CHECK(r.exit_code == 0);
   CHECK(read_file(dir + "/c2.svg") == vtm::cutaway_svg(a));
 
-  r = run_vtm("quality " + dir + "/a.mesh -q --histogram " + dir + "/o.svg --compare " + dir + "/b.mesh");
+  r = run_vtm("quality " + dir + "/a.mesh -q --histogram " + dir + "/o.svg --compare " + dir +
+              "/b.mesh");
   CHECK(r.exit_code == 0);
   h = summarise(dir + "/o.svg");
   REQUIRE(h.ok);
@@ -536,7 +542,8 @@ TEST_CASE("CLI: vtm quality --histogram --cutaway --compare") {
   CHECK(run_vtm("quality " + dir + "/a.mesh --cutaway x.svg --view 1,2").exit_code == 64);
   CHECK(run_vtm("quality " + dir + "/a.mesh --cutaway x.svg --cut-offset abc").exit_code == 64);
   CHECK(run_vtm("quality " + dir + "/a.mesh --histogram").exit_code == 64);
-  CHECK(run_vtm("quality " + dir + "/a.mesh -q --histogram /nonexistent_dir_vtm/h.svg").exit_code == 73);
+  CHECK(run_vtm("quality " + dir + "/a.mesh -q --histogram /nonexistent_dir_vtm/h.svg").exit_code ==
+        73);
   CHECK(run_vtm("quality " + dir + "/a.mesh -q --histogram " + dir + "/x.svg --compare " + dir +
                 "/missing.mesh")
             .exit_code == 66);
@@ -550,13 +557,15 @@ TEST_CASE("CLI: vtm mesh --histogram --cutaway") {
   off.precision(17);
   off << "OFF\n" << box.num_vertices() << " " << box.num_triangles() << " 0\n";
   for (size_t v = 0; v < box.num_vertices(); ++v)
-    off << box.points[3 * v] << " " << box.points[3 * v + 1] << " " << box.points[3 * v + 2] << "\n";
-  for (size_t t = 0; t < box.num_triangles(); ++t)
-    off << "3 " << box.triangles[3 * t] << " " << box.triangles[3 * t + 1] << " " << box.triangles[3 * t + 2]
+    off << box.points[3 * v] << " " << box.points[3 * v + 1] << " " << box.points[3 * v + 2]
         << "\n";
+  for (size_t t = 0; t < box.num_triangles(); ++t)
+    off << "3 " << box.triangles[3 * t] << " " << box.triangles[3 * t + 1] << " "
+        << box.triangles[3 * t + 2] << "\n";
   vtm_test::write_file(dir + "/box.off", off.str());
-  const auto r = run_vtm("mesh " + dir + "/box.off -n 150 --iterations 5 -q -o " + dir + "/box.mesh --histogram " +
-                         dir + "/h.svg --cutaway " + dir + "/c.svg --view -1,-1,-1");
+  const auto r = run_vtm("mesh " + dir + "/box.off -n 150 --iterations 5 -q -o " + dir +
+                         "/box.mesh --histogram " + dir + "/h.svg --cutaway " + dir +
+                         "/c.svg --view -1,-1,-1");
   INFO(r.out);
   REQUIRE(r.exit_code == 0);
   const vtm::TetMesh m = vtm::read_mesh(dir + "/box.mesh");
@@ -572,7 +581,8 @@ TEST_CASE("CLI: vtm mesh --histogram --cutaway") {
   CHECK(read_file(dir + "/c.svg") == vtm::cutaway_svg(m, o));
   CHECK(polygons(c) > 0);
   // Pictures alone are an output; cut options need --cutaway.
-  CHECK(run_vtm("mesh " + dir + "/box.off -n 100 --iterations 2 -q --histogram " + dir + "/h2.svg").exit_code == 0);
+  CHECK(run_vtm("mesh " + dir + "/box.off -n 100 --iterations 2 -q --histogram " + dir + "/h2.svg")
+            .exit_code == 0);
   CHECK(run_vtm("mesh " + dir + "/box.off -o " + dir + "/x.mesh --view 1,1,1").exit_code == 64);
   CHECK(run_vtm("mesh --help").out.find("--cutaway FILE.svg") != std::string::npos);
 }

@@ -109,8 +109,8 @@ struct Tally {
 
 void report(const std::string& name, const Tally& t) {
   MESSAGE(name << ": " << t.evals << " evaluations (" << t.zeros
-                << " exactly degenerate), mismatches vs mpq: " << t.wrong_exact
-                << ", vs CGAL: " << t.wrong_cgal);
+               << " exactly degenerate), mismatches vs mpq: " << t.wrong_exact
+               << ", vs CGAL: " << t.wrong_cgal);
   CHECK(t.evals > 0);
   CHECK(t.wrong_exact == 0);
   CHECK(t.wrong_cgal == 0);
@@ -253,7 +253,8 @@ TEST_CASE("orient3d: random points in a cube") {
   for (int i = 0; i < 120000; ++i) {
     const double off = (i % 3 == 0) ? 0.0 : (i % 3 == 1 ? 1000.0 : -3.0e7);
     P3 p[4];
-    for (auto& q : p) q = {off + rng.uniform(-1, 1), off + rng.uniform(-1, 1), off + rng.uniform(-1, 1)};
+    for (auto& q : p)
+      q = {off + rng.uniform(-1, 1), off + rng.uniform(-1, 1), off + rng.uniform(-1, 1)};
     check3(t, p[0], p[1], p[2], p[3]);
   }
   report("orient3d random", t);
@@ -268,7 +269,8 @@ TEST_CASE("orient3d: nearly coplanar points moved by a few ulps") {
     for (int j = 0; j < 3; ++j)
       p[j] = {off + rng.uniform(-1, 1), off + rng.uniform(-1, 1), off + rng.uniform(-1, 1)};
     const double s = rng.uniform(-1, 2), r = rng.uniform(-1, 2);
-    for (int k = 0; k < 3; ++k) p[3][k] = p[0][k] + s * (p[1][k] - p[0][k]) + r * (p[2][k] - p[0][k]);
+    for (int k = 0; k < 3; ++k)
+      p[3][k] = p[0][k] + s * (p[1][k] - p[0][k]) + r * (p[2][k] - p[0][k]);
     const int k = rng.integer(0, 2);
     p[3][k] = nudge(p[3][k], rng.integer(-3, 3));
     const int e = (i % 5 == 0) ? rng.integer(-700, 700) : 0;
@@ -288,7 +290,8 @@ TEST_CASE("orient3d: exactly coplanar integer grids and binary fractions") {
       q = {double(rng.integer(-3, 3)), double(rng.integer(-3, 3)), double(rng.integer(-3, 3))};
     if (i % 2 == 0) {  // force coplanarity: d = a + j (b - a) + k (c - a)
       const int j = rng.integer(-2, 2), k = rng.integer(-2, 2);
-      for (int c = 0; c < 3; ++c) p[3][c] = p[0][c] + j * (p[1][c] - p[0][c]) + k * (p[2][c] - p[0][c]);
+      for (int c = 0; c < 3; ++c)
+        p[3][c] = p[0][c] + j * (p[1][c] - p[0][c]) + k * (p[2][c] - p[0][c]);
     }
     const double shift = std::ldexp(double(rng.integer(-1000, 1000)), rng.integer(-30, 30));
     const int e = rng.integer(-1000, 900);
@@ -310,7 +313,8 @@ TEST_CASE("orient3d: wide magnitudes") {
       for (auto& q : p) q = {rng.wide(-315, 315), rng.wide(-315, 315), rng.wide(-315, 315)};
       if (i % 4 == 1) {  // and nearly coplanar
         const double s = rng.uniform(-1, 1), r = rng.uniform(-1, 1);
-        for (int k = 0; k < 3; ++k) p[3][k] = p[0][k] + s * (p[1][k] - p[0][k]) + r * (p[2][k] - p[0][k]);
+        for (int k = 0; k < 3; ++k)
+          p[3][k] = p[0][k] + s * (p[1][k] - p[0][k]) + r * (p[2][k] - p[0][k]);
         p[3][2] = nudge(p[3][2], rng.integer(-2, 2));
       }
     }
@@ -335,7 +339,8 @@ TEST_CASE("insphere: random points in a cube") {
   for (int i = 0; i < 60000; ++i) {
     const double off = (i % 3 == 0) ? 0.0 : (i % 3 == 1 ? 1000.0 : -3.0e7);
     P3 p[5];
-    for (auto& q : p) q = {off + rng.uniform(-1, 1), off + rng.uniform(-1, 1), off + rng.uniform(-1, 1)};
+    for (auto& q : p)
+      q = {off + rng.uniform(-1, 1), off + rng.uniform(-1, 1), off + rng.uniform(-1, 1)};
     check_sphere(t, p[0], p[1], p[2], p[3], p[4]);
   }
   report("insphere random", t);
@@ -418,9 +423,15 @@ void bezout(std::int64_t p, std::int64_t q, std::int64_t& r, std::int64_t& s) {
   std::int64_t r0 = p, r1 = q, s0 = 1, s1 = 0, t0 = 0, t1 = 1;  // s_i p + t_i q = r_i
   while (r1 != 0) {
     const std::int64_t k = r0 / r1;
-    std::int64_t tmp = r0 - k * r1; r0 = r1; r1 = tmp;
-    tmp = s0 - k * s1; s0 = s1; s1 = tmp;
-    tmp = t0 - k * t1; t0 = t1; t1 = tmp;
+    std::int64_t tmp = r0 - k * r1;
+    r0 = r1;
+    r1 = tmp;
+    tmp = s0 - k * s1;
+    s0 = s1;
+    s1 = tmp;
+    tmp = t0 - k * t1;
+    t0 = t1;
+    t1 = tmp;
   }
   // s0 p + t0 q = g  =>  p t0 - q (-s0) = g
   s = t0;
@@ -439,8 +450,10 @@ TEST_CASE("orient2d and orient3d: exact differences, determinant tiny against it
     std::int64_t r, s2;
     bezout(p, q, r, s2);
     const int k = rng.integer(-3, 3);
-    if (i % 3 == 0) r = k * p, s2 = k * q;  // collinear
-    else r += k * p, s2 += k * q;
+    if (i % 3 == 0)
+      r = k * p, s2 = k * q;  // collinear
+    else
+      r += k * p, s2 += k * q;
     const P2 a = {std::floor(rng.uniform(-base, base)), std::floor(rng.uniform(-base, base))};
     const P2 b = {a[0] + double(p), a[1] + double(q)};
     const P2 c = {a[0] + double(r), a[1] + double(s2)};
@@ -529,7 +542,8 @@ TEST_CASE("predicates: identical points, zeros, subnormals and huge values") {
     check_sphere(ts, p, q, r, o, o);
     check_sphere(ts, p, q, r, m, P3{-s, s, s});
   }
-  CHECK(orient3d(P3{0, 0, 0}.data(), P3{1, 0, 0}.data(), P3{0, 1, 0}.data(), P3{0, 0, 1}.data()) == 1);
+  CHECK(orient3d(P3{0, 0, 0}.data(), P3{1, 0, 0}.data(), P3{0, 1, 0}.data(), P3{0, 0, 1}.data()) ==
+        1);
   CHECK(insphere(P3{0, 0, 0}.data(), P3{1, 0, 0}.data(), P3{0, 1, 0}.data(), P3{0, 0, 1}.data(),
                  P3{0.25, 0.25, 0.25}.data()) == 1);
   CHECK(orient2d(P2{0, 0}.data(), P2{1, 0}.data(), P2{0, 1}.data()) == 1);
@@ -544,7 +558,8 @@ TEST_CASE("fast determinants have the documented signs") {
   for (int i = 0; i < 2000; ++i) {
     P3 p[5];
     for (auto& q : p) q = {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
-    const double o = vtm_delaunay::orient3d_fast(p[0].data(), p[1].data(), p[2].data(), p[3].data());
+    const double o =
+        vtm_delaunay::orient3d_fast(p[0].data(), p[1].data(), p[2].data(), p[3].data());
     const double s = vtm_delaunay::insphere_fast(p[0].data(), p[1].data(), p[2].data(), p[3].data(),
                                                  p[4].data());
     const int os = ref_orient3d(p[0], p[1], p[2], p[3]);
@@ -581,8 +596,8 @@ TEST_CASE("stage A: the SSE2 and scalar forms give identical determinants and de
       }
     double mx, my, mz;
     const double o_simd = pd::o3_det_sse2(p[0], p[1], p[2], p[3], mx, my, mz);
-    const double o_scalar = pd::o3_det(pd::minus(p[1], p[0]), pd::minus(p[2], p[0]),
-                                       pd::minus(p[3], p[0]));
+    const double o_scalar =
+        pd::o3_det(pd::minus(p[1], p[0]), pd::minus(p[2], p[0]), pd::minus(p[3], p[0]));
     const double s_simd = pd::is_det_sse2(p[0], p[1], p[2], p[3], p[4], mx, my, mz);
     const double s_scalar = pd::is_det(pd::minus(p[0], p[4]), pd::minus(p[1], p[4]),
                                        pd::minus(p[2], p[4]), pd::minus(p[3], p[4]));

@@ -71,6 +71,7 @@ TEST_CASE("read_mesh errors carry their code") {
   };
   CHECK(code_of(dir + "/missing.mesh") == int(vtm::Error::Code::CannotOpen));
   CHECK(code_of(dir + "/mesh.xyz") == int(vtm::Error::Code::Usage));
-  vtm_test::write_file(dir + "/bad.mesh", "MeshVersionFormatted 2\nDimension 3\nVertices\n2\n0 0 0 0\n");
+  vtm_test::write_file(dir + "/bad.mesh",
+                       "MeshVersionFormatted 2\nDimension 3\nVertices\n2\n0 0 0 0\n");
   CHECK(code_of(dir + "/bad.mesh") == int(vtm::Error::Code::BadInput));
 }

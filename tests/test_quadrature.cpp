@@ -18,7 +18,8 @@ double area_of(const vtm::Surface& s, size_t f) {
   const double* c = &s.points[3 * s.triangles[3 * f + 2]];
   const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-  const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+  const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                       u[0] * v[1] - u[1] * v[0]};
   return 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
 }
 
@@ -31,7 +32,9 @@ void barycentric(const vtm::Surface& s, size_t f, const double* p, double w[3], 
   const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
   const double q[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
-  auto dot = [](const double* x, const double* y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+  auto dot = [](const double* x, const double* y) {
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+  };
   const double uu = dot(u, u), uv = dot(u, v), vv = dot(v, v), qu = dot(q, u), qv = dot(q, v);
   const double det = uu * vv - uv * uv;
   w[1] = (vv * qu - uv * qv) / det;
@@ -67,7 +70,8 @@ TEST_CASE("default counts grow with the budget") {
   CHECK(vtm::default_quadrature_counts(cube, f, 1000, 1000).surface == 100000);
   CHECK(vtm::default_quadrature_counts(cube, f, 1000, 10000).surface ==
         size_t(10000 * vtm::kSamplesPerBoundaryVertex));
-  CHECK(vtm::default_quadrature_counts(cube, f, 10000000, 1e9).surface == size_t(vtm::kMaxSurfaceSamples));
+  CHECK(vtm::default_quadrature_counts(cube, f, 10000000, 1e9).surface ==
+        size_t(vtm::kMaxSurfaceSamples));
   // Creases at the surface spacing h = sqrt(A / surface): L / h samples.
   const vtm::QuadratureCounts c = vtm::default_quadrature_counts(cube, f, 1000);
   CHECK(c.crease == size_t(std::ceil(24.0 * std::sqrt(100000.0 / 24.0))));
@@ -139,7 +143,8 @@ TEST_CASE("cube: weights sum to the area and the crease length; samples lie on t
     CHECK(q.corners.size() == 8);
     for (size_t i = 0; i < q.corners.size(); ++i) {
       CHECK(vtm::is_pinned(q.corners.weights[i]));
-      for (int k = 0; k < 3; ++k) CHECK(q.corners.points[3 * i + k] == cube.points[3 * q.corners.elements[i] + k]);
+      for (int k = 0; k < 3; ++k)
+        CHECK(q.corners.points[3 * i + k] == cube.points[3 * q.corners.elements[i] + k]);
     }
   }
 }
@@ -189,7 +194,8 @@ TEST_CASE("deterministic for a seed; other seeds differ") {
   for (size_t e = 0; e < f.num_edges(); ++e) {
     const double* p = &torus.points[3 * f.edges[2 * e]];
     const double* r = &torus.points[3 * f.edges[2 * e + 1]];
-    length += std::sqrt((p[0] - r[0]) * (p[0] - r[0]) + (p[1] - r[1]) * (p[1] - r[1]) + (p[2] - r[2]) * (p[2] - r[2]));
+    length += std::sqrt((p[0] - r[0]) * (p[0] - r[0]) + (p[1] - r[1]) * (p[1] - r[1]) +
+                        (p[2] - r[2]) * (p[2] - r[2]));
   }
   CHECK(sum(a.crease.weights) == doctest::Approx(length).epsilon(1e-12));
   CHECK(a.corners.size() == 0);

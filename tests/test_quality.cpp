@@ -56,7 +56,8 @@ double reference_radius_ratio(const double* a, const double* b, const double* c,
     r[i] = rhs;
   }
   auto det3 = [](double x[3][3]) {
-    return x[0][0] * (x[1][1] * x[2][2] - x[1][2] * x[2][1]) - x[0][1] * (x[1][0] * x[2][2] - x[1][2] * x[2][0]) +
+    return x[0][0] * (x[1][1] * x[2][2] - x[1][2] * x[2][1]) -
+           x[0][1] * (x[1][0] * x[2][2] - x[1][2] * x[2][0]) +
            x[0][2] * (x[1][0] * x[2][1] - x[1][1] * x[2][0]);
   };
   const double D = det3(m);
@@ -67,11 +68,14 @@ double reference_radius_ratio(const double* a, const double* b, const double* c,
       for (int j = 0; j < 3; ++j) mk[i][j] = j == k ? r[i] : m[i][j];
     center[k] = det3(mk) / D;
   }
-  const double R = std::sqrt((center[0] - a[0]) * (center[0] - a[0]) + (center[1] - a[1]) * (center[1] - a[1]) +
-                             (center[2] - a[2]) * (center[2] - a[2]));
+  const double R =
+      std::sqrt((center[0] - a[0]) * (center[0] - a[0]) + (center[1] - a[1]) * (center[1] - a[1]) +
+                (center[2] - a[2]) * (center[2] - a[2]));
   auto area = [](const double* x, const double* y, const double* z) {
-    const double u[3] = {y[0] - x[0], y[1] - x[1], y[2] - x[2]}, v[3] = {z[0] - x[0], z[1] - x[1], z[2] - x[2]};
-    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const double u[3] = {y[0] - x[0], y[1] - x[1], y[2] - x[2]},
+                 v[3] = {z[0] - x[0], z[1] - x[1], z[2] - x[2]};
+    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                         u[0] * v[1] - u[1] * v[0]};
     return 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   };
   const double S = area(a, b, c) + area(a, b, d) + area(a, c, d) + area(b, c, d);
@@ -86,9 +90,11 @@ double reference_dihedral(const double* p, const double* q, const double* r, con
   double e[3], u[3], v[3];
   for (int k = 0; k < 3; ++k) e[k] = q[k] - p[k], u[k] = r[k] - p[k], v[k] = s[k] - p[k];
   const double ee = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
-  const double ue = (u[0] * e[0] + u[1] * e[1] + u[2] * e[2]) / ee, ve = (v[0] * e[0] + v[1] * e[1] + v[2] * e[2]) / ee;
+  const double ue = (u[0] * e[0] + u[1] * e[1] + u[2] * e[2]) / ee,
+               ve = (v[0] * e[0] + v[1] * e[1] + v[2] * e[2]) / ee;
   for (int k = 0; k < 3; ++k) u[k] -= ue * e[k], v[k] -= ve * e[k];
-  const double nu = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]), nv = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  const double nu = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]),
+               nv = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
   const double c = (u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) / (nu * nv);
   return std::acos(std::max(-1.0, std::min(1.0, c))) * 180.0 / kPi;
 }
@@ -158,7 +164,8 @@ TEST_CASE("the right corner tet, a sliver and a flat tet") {
 TEST_CASE("tet_shape agrees with an independent computation on random tets") {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
-  static const int kEdge[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2}, {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
+  static const int kEdge[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
+                                  {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
   double min_seen = 1, max_seen = 0;
   for (int trial = 0; trial < 500; ++trial) {
     double p[4][3];
@@ -173,7 +180,8 @@ TEST_CASE("tet_shape agrees with an independent computation on random tets") {
     max_seen = std::max(max_seen, s.radius_ratio);
     for (int e = 0; e < 6; ++e) {
       const int* k = kEdge[e];
-      CHECK(s.dihedral[e] == doctest::Approx(reference_dihedral(p[k[0]], p[k[1]], p[k[2]], p[k[3]])).epsilon(1e-7));
+      CHECK(s.dihedral[e] ==
+            doctest::Approx(reference_dihedral(p[k[0]], p[k[1]], p[k[2]], p[k[3]])).epsilon(1e-7));
     }
   }
   CHECK(min_seen < 0.1);
@@ -213,16 +221,18 @@ TEST_CASE("check_mesh: an inverted tet and a flat tet") {
   const auto q = vtm::check_mesh(flat);
   CHECK(has(q, "tet 0 (0, 1, 2, 3) is flat"));
   // A repeated vertex.
-  CHECK(has(vtm::check_mesh(mesh_of({0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 1, 2, 2})), "has a repeated vertex"));
+  CHECK(has(vtm::check_mesh(mesh_of({0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 1, 2, 2})),
+            "has a repeated vertex"));
 }
 
 TEST_CASE("check_mesh: a facet in three tets") {
   // Triangle (0, 1, 2) in the plane z = 0; apexes 3 and 4 above, 5 below.
-  const std::vector<double> pts = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0.2, 0.2, 1, 0.3, 0.3, 2, 0.2, 0.2, -1};
+  const std::vector<double> pts = {0,   0,   0, 1,   0,   0, 0,   1,   0,
+                                   0.2, 0.2, 1, 0.3, 0.3, 2, 0.2, 0.2, -1};
   const vtm::TetMesh m = mesh_of(pts, {0, 1, 2, 3, 0, 1, 2, 4, 0, 2, 1, 5});
   for (size_t t = 0; t < 3; ++t)
-    REQUIRE(vtm::tet_volume(&pts[3 * m.tets[4 * t]], &pts[3 * m.tets[4 * t + 1]], &pts[3 * m.tets[4 * t + 2]],
-                            &pts[3 * m.tets[4 * t + 3]]) > 0);
+    REQUIRE(vtm::tet_volume(&pts[3 * m.tets[4 * t]], &pts[3 * m.tets[4 * t + 1]],
+                            &pts[3 * m.tets[4 * t + 2]], &pts[3 * m.tets[4 * t + 3]]) > 0);
   const auto p = vtm::check_mesh(m);
   INFO(joined(p));
   CHECK(has(p, "facet (0, 1, 2) is shared by 3 tets (0, 1, 2); at most 2 may share a facet"));
@@ -230,7 +240,8 @@ TEST_CASE("check_mesh: a facet in three tets") {
 
 TEST_CASE("check_mesh: a non-manifold boundary vertex and edge") {
   // Two tets touching at vertex 0 only.
-  const std::vector<double> pts = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, -1, 0, 0, 0, -1, 0, 0, 0, -1};
+  const std::vector<double> pts = {0, 0,  0, 1, 0, 0,  0, 1, 0, 0, 0,
+                                   1, -1, 0, 0, 0, -1, 0, 0, 0, -1};
   vtm::TetMesh m = mesh_of(pts, {0, 1, 2, 3, 0, 4, 6, 5});
   REQUIRE(vtm::tet_volume(&pts[0], &pts[12], &pts[18], &pts[15]) > 0);
   auto p = vtm::check_mesh(m);
@@ -265,7 +276,7 @@ TEST_CASE("check_mesh: listed triangles must be the outward boundary; bad indice
   m.triangles = vtm::boundary_triangles(m);
   vtm::TetMesh flipped = m;
   std::swap(flipped.triangles[0], flipped.triangles[1]);
-  CHECK(has(vtm::check_mesh(flipped), "triangle 0 (" ));
+  CHECK(has(vtm::check_mesh(flipped), "triangle 0 ("));
   CHECK(has(vtm::check_mesh(flipped), "is a boundary facet with the wrong orientation"));
   vtm::TetMesh missing = m;
   missing.triangles.resize(missing.triangles.size() - 3);
@@ -328,8 +339,8 @@ TEST_CASE("quality_report of the cube: counts, histograms, validity") {
 TEST_CASE("quality_report: slivers and inverted tets are counted, the mesh is invalid") {
   // A regular-ish tet and a sliver sharing no facet.
   const double h = 0.01;
-  const std::vector<double> pts = {1, 1, 1, 1, -1, -1, -1, 1, -1, -1, -1, 1,
-                                   11, 0, 0, 9, 0, 0, 10, 1, h, 10, -1, h};
+  const std::vector<double> pts = {1,  1, 1, 1, -1, -1, -1, 1, -1, -1, -1, 1,
+                                   11, 0, 0, 9, 0,  0,  10, 1, h,  10, -1, h};
   vtm::TetMesh m = mesh_of(pts, {0, 1, 3, 2, 4, 5, 6, 7});
   if (vtm::tet_volume(&pts[12], &pts[15], &pts[18], &pts[21]) < 0) std::swap(m.tets[6], m.tets[7]);
   vtm::QualityReport r = vtm::quality_report(m);
@@ -361,7 +372,8 @@ TEST_CASE("quality_report: distance to the input surface, in % of its bounding-b
   const vtm::Surface bigger = vtm::make_box(lo2, hi2, 4);
   r = vtm::quality_report(m, &bigger);
   const double diagonal = 1.02 * std::sqrt(3.0);
-  CHECK(r.distance_max_percent == doctest::Approx(100 * 0.01 * std::sqrt(3.0) / diagonal).epsilon(1e-9));
+  CHECK(r.distance_max_percent ==
+        doctest::Approx(100 * 0.01 * std::sqrt(3.0) / diagonal).epsilon(1e-9));
   CHECK(r.distance_mean_percent > 100 * 0.01 / diagonal * (1 - 1e-9));
   CHECK(r.distance_mean_percent < r.distance_max_percent);
   // Bad input surfaces are refused.
@@ -381,7 +393,8 @@ TEST_CASE("quality_report options: foreign triangles are notes, not problems") {
   o.triangles_must_be_boundary = false;
   const vtm::QualityReport lenient = vtm::quality_report(m, nullptr, o);
   CHECK(lenient.problems.empty());
-  CHECK(has(lenient.notes, "the 12 triangles listed in the mesh are not exactly its 12 boundary facets"));
+  CHECK(has(lenient.notes,
+            "the 12 triangles listed in the mesh are not exactly its 12 boundary facets"));
   CHECK(has(lenient.notes, "wrong orientation"));
   // Tet problems stay problems.
   std::swap(m.tets[0], m.tets[1]);
@@ -450,7 +463,8 @@ TEST_CASE("print_quality_report and quality_report_json") {
   vtm_test::write_file(dir + "/b.json", vtm::quality_report_json(bad));
   const vtm_test::CommandResult py2 = vtm_test::run_command(
       "/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); "
-      "print(d[\"valid\"], d[\"problems\"][0] == \"a \\\"problem\\\"\\nwith a newline\\\\\", d[\"notes\"], "
+      "print(d[\"valid\"], d[\"problems\"][0] == \"a \\\"problem\\\"\\nwith a newline\\\\\", "
+      "d[\"notes\"], "
       "d[\"surface_distance\"][\"mean_percent\"])' " +
       dir + "/b.json");
   REQUIRE(py2.exit_code == 0);

@@ -30,7 +30,8 @@ vtm::TetMesh capped_tet() {
   m.tets = {0, 1, 2, 3};
   uint32_t cap[4] = {1, 2, 3, 4};
   const double* P = m.points.data();
-  if (vtm::tet_volume(P + 3 * cap[0], P + 3 * cap[1], P + 3 * cap[2], P + 3 * cap[3]) < 0) std::swap(cap[0], cap[1]);
+  if (vtm::tet_volume(P + 3 * cap[0], P + 3 * cap[1], P + 3 * cap[2], P + 3 * cap[3]) < 0)
+    std::swap(cap[0], cap[1]);
   m.tets.insert(m.tets.end(), cap, cap + 4);
   m.triangles = vtm::boundary_triangles(m);
   return m;
@@ -96,7 +97,8 @@ TEST_CASE("worst-tet smoothing lifts an interior sliver vertex") {
   for (const auto& q : t) {
     uint32_t v[4] = {q[0], q[1], q[2], q[3]};
     const double* P = m.points.data();
-    if (vtm::tet_volume(P + 3 * v[0], P + 3 * v[1], P + 3 * v[2], P + 3 * v[3]) < 0) std::swap(v[0], v[1]);
+    if (vtm::tet_volume(P + 3 * v[0], P + 3 * v[1], P + 3 * v[2], P + 3 * v[3]) < 0)
+      std::swap(v[0], v[1]);
     m.tets.insert(m.tets.end(), v, v + 4);
   }
   m.triangles = vtm::boundary_triangles(m);
@@ -127,7 +129,8 @@ TEST_CASE("a thin plate: no slivers, and a warning with the budget that would re
 TEST_CASE("separate boxes: every one meshed, the budget kept") {
   std::vector<vtm::Surface> parts;
   for (int i = 0; i < 15; ++i) {
-    const double lo[3] = {3.0 * (i % 5), 3.0 * (i / 5), 0}, hi[3] = {lo[0] + 1 + 0.1 * i, lo[1] + 1, 1};
+    const double lo[3] = {3.0 * (i % 5), 3.0 * (i / 5), 0},
+                 hi[3] = {lo[0] + 1 + 0.1 * i, lo[1] + 1, 1};
     parts.push_back(vtm::make_box(lo, hi, 4));
   }
   const vtm::Surface s = vtm::merge_surfaces(parts);

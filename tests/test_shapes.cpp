@@ -55,7 +55,8 @@ TEST_CASE("torus, sphere and box are closed, outward and of the right volume") {
   CHECK(closed_and_oriented(box));
   CHECK(signed_volume(box) == doctest::Approx(2 * 3 * 0.5));
 
-  vtm::Surface hollow = vtm::merge_surfaces({vtm::make_sphere(2.0, 3), vtm::flipped(vtm::make_sphere(1.0, 3))});
+  vtm::Surface hollow =
+      vtm::merge_surfaces({vtm::make_sphere(2.0, 3), vtm::flipped(vtm::make_sphere(1.0, 3))});
   CHECK(closed_and_oriented(hollow));
   CHECK(signed_volume(hollow) == doctest::Approx(4.0 / 3.0 * pi * 7).epsilon(0.02));
 }

@@ -84,7 +84,9 @@ TEST_CASE("fast marching matches the exact field within 1% on four shapes") {
          return q * q + x[2] * x[2] < 0.16;
        }},
       {"thin slab", make_box(lo_slab, hi_slab, 24), [](const double*) { return 0.05; },
-       [](const double* x) { return std::abs(x[0]) < 1 && std::abs(x[1]) < 1 && std::abs(x[2]) < 0.05; }},
+       [](const double* x) {
+         return std::abs(x[0]) < 1 && std::abs(x[1]) < 1 && std::abs(x[2]) < 0.05;
+       }},
       {"box with creases", make_box(lo_box, hi_box, 16),
        // Small near the edges, like the lfs of a shape with sharp features.
        [](const double* x) {
@@ -92,11 +94,18 @@ TEST_CASE("fast marching matches the exact field within 1% on four shapes") {
          const double s[3] = {a, b, c};
          double m1 = 1e9, m2 = 1e9;  // the two smallest distances to the faces
          for (double v : s) {
-           if (v < m1) { m2 = m1; m1 = v; } else if (v < m2) { m2 = v; }
+           if (v < m1) {
+             m2 = m1;
+             m1 = v;
+           } else if (v < m2) {
+             m2 = v;
+           }
          }
          return 0.02 + 0.5 * m2;
        },
-       [](const double* x) { return std::abs(x[0]) < 1 && std::abs(x[1]) < 0.7 && std::abs(x[2]) < 0.5; }},
+       [](const double* x) {
+         return std::abs(x[0]) < 1 && std::abs(x[1]) < 0.7 && std::abs(x[2]) < 0.5;
+       }},
   };
   for (const Case& c : cases) {
     for (double K : {0.0, 0.5, 1.0, 2.0}) {
@@ -107,7 +116,7 @@ TEST_CASE("fast marching matches the exact field within 1% on four shapes") {
       SizingGrid field = sizing_by_fast_marching(g, b, K, inside_flags(g, c.inside));
       const double err = max_relative_error(field, b, K, 4000, 11);
       MESSAGE(std::string(c.name) << " K=" << K << ": max relative error " << err * 100 << "% on "
-                     << g.n[0] << "x" << g.n[1] << "x" << g.n[2] << " nodes");
+                                  << g.n[0] << "x" << g.n[1] << "x" << g.n[2] << " nodes");
       CHECK(err <= 0.01);
 
       // K-Lipschitz between grid neighbours (float storage tolerance).
@@ -131,8 +140,9 @@ TEST_CASE("fast marching matches the exact field within 1% on four shapes") {
           worst_exact = std::max(worst_exact, std::abs(exact.eval(&b.xyz[3 * s]) - b.lfs[s]));
           worst_grid = std::max(worst_grid, std::abs(field.eval(&b.xyz[3 * s]) - b.lfs[s]));
         }
-        MESSAGE(std::string(c.name) << " K=" << K << ": on the boundary |mu - lfs| <= " << worst_grid
-                                    << " (grid), " << worst_exact << " (exact); cell " << g.h);
+        MESSAGE(std::string(c.name)
+                << " K=" << K << ": on the boundary |mu - lfs| <= " << worst_grid << " (grid), "
+                << worst_exact << " (exact); cell " << g.h);
         CHECK(worst_exact <= 1e-12);
         CHECK(worst_grid <= K * g.h * std::sqrt(3.0));
       }

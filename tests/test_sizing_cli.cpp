@@ -42,7 +42,8 @@ std::string off_text(const vtm::Surface& s) {
   for (size_t i = 0; i < s.num_vertices(); ++i)
     o << s.points[3 * i] << " " << s.points[3 * i + 1] << " " << s.points[3 * i + 2] << "\n";
   for (size_t t = 0; t < s.num_triangles(); ++t)
-    o << "3 " << s.triangles[3 * t] << " " << s.triangles[3 * t + 1] << " " << s.triangles[3 * t + 2] << "\n";
+    o << "3 " << s.triangles[3 * t] << " " << s.triangles[3 * t + 1] << " "
+      << s.triangles[3 * t + 2] << "\n";
   return o.str();
 }
 
@@ -202,8 +203,11 @@ TEST_CASE("svg writer: fixed-precision numbers, escaping, groups, parses as XML"
   CHECK(vtm_test::read_file(dir + "/a.svg") == doc);
   int code = -1;
   const std::string out = shell(
-      "/usr/bin/python3 -c \"import sys, xml.etree.ElementTree as ET; r = ET.parse(sys.argv[1]).getroot(); "
-      "print(sum(1 for e in r.iter() if e.tag.endswith('rect')))\" " + dir + "/a.svg", &code);
+      "/usr/bin/python3 -c \"import sys, xml.etree.ElementTree as ET; r = "
+      "ET.parse(sys.argv[1]).getroot(); "
+      "print(sum(1 for e in r.iter() if e.tag.endswith('rect')))\" " +
+          dir + "/a.svg",
+      &code);
   CHECK(code == 0);
   CHECK(std::atoi(out.c_str()) == 1 + 8 + 1);  // the rect, 8 legend bands, the legend frame
   CHECK_THROWS_AS(svg.end_group(), vtm::Error);
@@ -281,7 +285,7 @@ TEST_CASE("make_slice: mu largest on the torus's core circle, smallest at the bo
       CHECK(sl.mu[c] <= sl.mu_max);
     }
   CHECK(counted == sl.inside_cells);
-  CHECK(std::abs(r_max - 1) < 2 * sl.h);            // the core circle
+  CHECK(std::abs(r_max - 1) < 2 * sl.h);                  // the core circle
   CHECK(std::abs(std::abs(r_min - 1) - 0.4) < 2 * sl.h);  // next to the boundary
   // mu = lfs + K d with lfs = r = 0.4 here: 0.4 .. 0.6.
   CHECK(sl.mu_min == doctest::Approx(0.4).epsilon(0.06));
@@ -351,7 +355,9 @@ TEST_CASE("vtm sizing: PNG output is valid, decodes with zlib, shows the field")
   for (size_t i = 0; i < pixels.size(); i += 3)
     colours.insert(uint32_t(uint8_t(pixels[i])) << 16 | uint32_t(uint8_t(pixels[i + 1])) << 8 |
                    uint8_t(pixels[i + 2]));
-  auto has = [&](vtm::Rgb c) { return colours.count(uint32_t(c.r) << 16 | uint32_t(c.g) << 8 | c.b) > 0; };
+  auto has = [&](vtm::Rgb c) {
+    return colours.count(uint32_t(c.r) << 16 | uint32_t(c.g) << 8 | c.b) > 0;
+  };
   CHECK(has(vtm::colour_map(0)));
   CHECK(has(vtm::colour_map(1)));
   CHECK(has({0, 0, 0}));  // the trace
@@ -367,12 +373,12 @@ TEST_CASE("vtm sizing: exit codes") {
   const std::string torus = write_torus(dir);
   const std::string out = " -o " + dir + "/o.svg";
   CHECK(run_vtm("sizing").exit_code == 64);
-  CHECK(run_vtm("sizing " + torus + out).exit_code == 64);                       // no --slice
-  CHECK(run_vtm("sizing " + torus + " --slice z=0").exit_code == 64);            // no -o
-  CHECK(run_vtm("sizing " + torus + " --slice w=0" + out).exit_code == 64);      // bad axis
+  CHECK(run_vtm("sizing " + torus + out).exit_code == 64);                   // no --slice
+  CHECK(run_vtm("sizing " + torus + " --slice z=0").exit_code == 64);        // no -o
+  CHECK(run_vtm("sizing " + torus + " --slice w=0" + out).exit_code == 64);  // bad axis
   CHECK(run_vtm("sizing " + torus + " --slice z" + out).exit_code == 64);
   CHECK(run_vtm("sizing " + torus + " --slice z=abc" + out).exit_code == 64);
-  auto r = run_vtm("sizing " + torus + " --slice z=0.9" + out);                   // outside the box
+  auto r = run_vtm("sizing " + torus + " --slice z=0.9" + out);  // outside the box
   CHECK(r.exit_code == 64);
   CHECK(r.out.find("bounding box") != std::string::npos);
   CHECK(run_vtm("sizing " + torus + " --slice x=-2" + out).exit_code == 64);

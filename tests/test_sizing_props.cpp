@@ -61,7 +61,8 @@ Built build(const Surface& s, double K) {
 
 }  // namespace
 
-TEST_CASE("sizing field on the real lfs: K-Lipschitz on the grid, mu = lfs on the boundary for K >= 1") {
+TEST_CASE(
+    "sizing field on the real lfs: K-Lipschitz on the grid, mu = lfs on the boundary for K >= 1") {
   for (const Shape& shape : shapes()) {
     for (double K : {0.25, 1.0, 2.0}) {
       const Built built = build(shape.surface, K);
@@ -78,13 +79,16 @@ TEST_CASE("sizing field on the real lfs: K-Lipschitz on the grid, mu = lfs on th
           for (int i = 0; i + 1 < g.n[0]; ++i) {
             const double m = field.mu[g.index(i, j, k)];
             excess = std::max(excess, std::abs(field.mu[g.index(i + 1, j, k)] - m) - K * g.h);
-            if (j + 1 < g.n[1]) excess = std::max(excess, std::abs(field.mu[g.index(i, j + 1, k)] - m) - K * g.h);
-            if (k + 1 < g.n[2]) excess = std::max(excess, std::abs(field.mu[g.index(i, j, k + 1)] - m) - K * g.h);
+            if (j + 1 < g.n[1])
+              excess = std::max(excess, std::abs(field.mu[g.index(i, j + 1, k)] - m) - K * g.h);
+            if (k + 1 < g.n[2])
+              excess = std::max(excess, std::abs(field.mu[g.index(i, j, k + 1)] - m) - K * g.h);
           }
       // float storage: a few ulps of the largest value.
       const double float_tol = 4e-7 * (lfs_max + K * g.h * (g.n[0] + g.n[1] + g.n[2]));
-      MESSAGE(std::string(shape.name) << " K=" << K << ": grid " << g.n[0] << "x" << g.n[1] << "x" << g.n[2]
-                         << ", Lipschitz excess " << excess << " (tolerance " << float_tol << ")");
+      MESSAGE(std::string(shape.name)
+              << " K=" << K << ": grid " << g.n[0] << "x" << g.n[1] << "x" << g.n[2]
+              << ", Lipschitz excess " << excess << " (tolerance " << float_tol << ")");
       CHECK(excess <= float_tol);
 
       // mu against lfs at the boundary samples.
@@ -102,9 +106,9 @@ TEST_CASE("sizing field on the real lfs: K-Lipschitz on the grid, mu = lfs on th
       CHECK(above_exact <= 0);
       CHECK(above_grid <= grid_tol);
       if (K >= 1) {
-        MESSAGE(std::string(shape.name) << " K=" << K << ": on the boundary max |mu - lfs| = " << off_grid
-                           << " (grid; tolerance " << grid_tol << "), relative " << off_exact
-                           << " (exact)");
+        MESSAGE(std::string(shape.name)
+                << " K=" << K << ": on the boundary max |mu - lfs| = " << off_grid
+                << " (grid; tolerance " << grid_tol << "), relative " << off_exact << " (exact)");
         CHECK(off_exact <= 1e-12);
         CHECK(off_grid <= grid_tol);
       }
@@ -134,8 +138,9 @@ TEST_CASE("sizing field on the real lfs: fast marching within 1% of the exact ev
         const double e = exact.eval(x);
         worst = std::max(worst, std::abs(field.mu[node] - e) / e);
       }
-      MESSAGE(std::string(shape.name) << " K=" << K << ": fast marching vs exact, max relative error " << worst * 100
-                         << "% at 1500 inside nodes");
+      MESSAGE(std::string(shape.name)
+              << " K=" << K << ": fast marching vs exact, max relative error " << worst * 100
+              << "% at 1500 inside nodes");
       CHECK(worst <= 0.01);
     }
   }

@@ -30,7 +30,8 @@ TEST_CASE("hilbert_index is a bijection whose consecutive cells are face neighbo
     REQUIRE(seen.size() == cells);
     for (size_t i = 1; i < seen.size(); ++i) {
       const uint32_t a = seen[i - 1].second, b = seen[i].second;
-      int d = std::abs(int(a >> 20) - int(b >> 20)) + std::abs(int((a >> 10) & 1023) - int((b >> 10) & 1023)) +
+      int d = std::abs(int(a >> 20) - int(b >> 20)) +
+              std::abs(int((a >> 10) & 1023) - int((b >> 10) & 1023)) +
               std::abs(int(a & 1023) - int(b & 1023));
       CHECK(d == 1);
     }

@@ -68,7 +68,9 @@ std::string refusal(vtm::Surface s, vtm::SurfaceCheckOptions opt = {}) {
   return "";
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
 
 // Unit cubes added by hand, sharing vertices by exact coordinates.
 struct CubeBuilder {
@@ -83,7 +85,8 @@ struct CubeBuilder {
     uint32_t v[8];
     for (int i = 0; i < 8; ++i) v[i] = vertex(x + (i & 1), y + ((i >> 1) & 1), z + ((i >> 2) & 1));
     // Outward quads (counterclockwise from outside), two triangles each.
-    const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                             {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
     for (const auto& q : quads)
       s.triangles.insert(s.triangles.end(), {v[q[0]], v[q[1]], v[q[2]], v[q[0]], v[q[2]], v[q[3]]});
   }
@@ -141,7 +144,8 @@ TEST_CASE("open surface: a box minus one triangle") {
     }
   const std::string msg = refusal(b);
   CHECK(contains(msg, "open boundary"));
-  CHECK(contains(msg, "edge (" + std::to_string(edge.first) + ", " + std::to_string(edge.second) + ")"));
+  CHECK(contains(msg,
+                 "edge (" + std::to_string(edge.first) + ", " + std::to_string(edge.second) + ")"));
   CHECK(contains(msg, "triangle " + std::to_string(first) + " "));
 }
 
@@ -180,7 +184,8 @@ TEST_CASE("non-orientable: the 6-vertex projective plane") {
 
 TEST_CASE("self-intersections are refused unless allowed") {
   // Two overlapping spheres.
-  vtm::Surface two = vtm::merge_surfaces({vtm::make_sphere(1.0, 2), translated(vtm::make_sphere(1.0, 2), 0.7, 0.1, 0)});
+  vtm::Surface two = vtm::merge_surfaces(
+      {vtm::make_sphere(1.0, 2), translated(vtm::make_sphere(1.0, 2), 0.7, 0.1, 0)});
   std::string msg = refusal(two);
   CHECK(contains(msg, "self-intersection: triangle "));
   vtm::SurfaceCheckOptions allow;
@@ -208,7 +213,8 @@ TEST_CASE("self-intersections are refused unless allowed") {
 
   // Touching the bottom exactly (a vertex inside a face) is an intersection too.
   for (size_t i = 0; i < dent.num_vertices(); ++i)
-    if (dent.points[3 * i] == 0.5 && dent.points[3 * i + 1] == 0.5 && dent.points[3 * i + 2] == 0.25) {
+    if (dent.points[3 * i] == 0.5 && dent.points[3 * i + 1] == 0.5 &&
+        dent.points[3 * i + 2] == 0.25) {
       dent.points[3 * i] = 0.3;
       dent.points[3 * i + 1] = 0.4;
       dent.points[3 * i + 2] = 0.0;
@@ -257,13 +263,15 @@ TEST_CASE("inverted input comes out outward") {
     CHECK(signed_volume(f) == doctest::Approx(v));
     CHECK(r.volume == doctest::Approx(v));
     REQUIRE(r.repairs.size() == 1);
-    CHECK(r.repairs[0] == "reoriented shell 0 (" + std::to_string(s.num_triangles()) + " triangles)");
+    CHECK(r.repairs[0] ==
+          "reoriented shell 0 (" + std::to_string(s.num_triangles()) + " triangles)");
   }
   // Inconsistent: every third triangle flipped.
   vtm::Surface s = vtm::make_sphere(1.0, 3);
   const double v = signed_volume(s);
   size_t nflip = 0;
-  for (size_t t = 0; t < s.num_triangles(); t += 3, ++nflip) std::swap(s.triangles[3 * t + 1], s.triangles[3 * t + 2]);
+  for (size_t t = 0; t < s.num_triangles(); t += 3, ++nflip)
+    std::swap(s.triangles[3 * t + 1], s.triangles[3 * t + 2]);
   vtm::SurfaceReport r = vtm::check_surface(s);
   CHECK(closed_and_oriented(s));
   CHECK(signed_volume(s) == doctest::Approx(v));
@@ -278,7 +286,8 @@ TEST_CASE("duplicated vertices are welded, unreferenced ones dropped") {
     vtm::Surface soup;  // every triangle with its own copies of its corners
     for (uint32_t v : b.triangles) {
       soup.triangles.push_back(uint32_t(soup.num_vertices()));
-      soup.points.insert(soup.points.end(), {b.points[3 * v], b.points[3 * v + 1], b.points[3 * v + 2]});
+      soup.points.insert(soup.points.end(),
+                         {b.points[3 * v], b.points[3 * v + 1], b.points[3 * v + 2]});
     }
     vtm::SurfaceReport r = vtm::check_surface(soup);
     CHECK(soup.num_vertices() == nv);
@@ -287,7 +296,8 @@ TEST_CASE("duplicated vertices are welded, unreferenced ones dropped") {
     CHECK(closed_and_oriented(soup));
     CHECK(r.volume == doctest::Approx(2.0));
     REQUIRE(r.repairs.size() == 1);
-    CHECK(r.repairs[0] == "welded " + std::to_string(3 * b.num_triangles() - nv) + " duplicate vertices");
+    CHECK(r.repairs[0] ==
+          "welded " + std::to_string(3 * b.num_triangles() - nv) + " duplicate vertices");
   }
   vtm::Surface s = vtm::make_sphere(1.0, 2);
   const vtm::Surface before = s;
@@ -316,7 +326,8 @@ TEST_CASE("a sphere with a void given the wrong orientation") {
   CHECK(r.volume == doctest::Approx(4.0 / 3.0 * kPi * 7).epsilon(0.03));
   CHECK(r.volume == doctest::Approx(signed_volume(s)));
   REQUIRE(r.repairs.size() == 1);
-  CHECK(r.repairs[0] == "reoriented shell 1 (" + std::to_string(s.num_triangles() - outer) + " triangles)");
+  CHECK(r.repairs[0] ==
+        "reoriented shell 1 (" + std::to_string(s.num_triangles() - outer) + " triangles)");
   // Inner triangles face the centre (into the void), outer ones away.
   for (size_t t = 0; t < s.num_triangles(); ++t) {
     const double* a = &s.points[3 * s.triangles[3 * t]];
@@ -328,11 +339,14 @@ TEST_CASE("a sphere with a void given the wrong orientation") {
     n[1] = (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2]);
     n[2] = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
     const double dot = n[0] * m[0] + n[1] * m[1] + n[2] * m[2];
-    if (t < outer) CHECK(dot > 0);
-    else CHECK(dot < 0);
+    if (t < outer)
+      CHECK(dot > 0);
+    else
+      CHECK(dot < 0);
   }
   // Given right, nothing to repair; an island inside the void is a component.
-  vtm::Surface ok = vtm::merge_surfaces({vtm::make_sphere(2.0, 2), vtm::flipped(vtm::make_sphere(1.0, 2))});
+  vtm::Surface ok =
+      vtm::merge_surfaces({vtm::make_sphere(2.0, 2), vtm::flipped(vtm::make_sphere(1.0, 2))});
   CHECK(vtm::check_surface(ok).repairs.empty());
   vtm::Surface nest = vtm::merge_surfaces(
       {vtm::make_sphere(0.5, 2), vtm::flipped(vtm::make_sphere(3.0, 2)), vtm::make_sphere(2.0, 2)});

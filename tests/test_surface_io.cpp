@@ -21,8 +21,8 @@ using vtm::Error;
 using vtm::Surface;
 using vtm::SurfaceFormat;
 
-const SurfaceFormat OFF = SurfaceFormat::Off, OBJ = SurfaceFormat::Obj,
-                    STL = SurfaceFormat::Stl, PLY = SurfaceFormat::Ply;
+const SurfaceFormat OFF = SurfaceFormat::Off, OBJ = SurfaceFormat::Obj, STL = SurfaceFormat::Stl,
+                    PLY = SurfaceFormat::Ply;
 
 Surface parse(const std::string& bytes, SurfaceFormat f, const char* name = "t") {
   return vtm::read_surface_bytes(bytes, name, f);
@@ -50,15 +50,15 @@ bool has(const std::string& s, const std::string& part) {
 }
 
 // Checks that message contains part, showing the message when it does not.
-#define CHECK_HAS(message, part)                                   \
-  do {                                                             \
-    const std::string check_has_message_ = (message);              \
+#define CHECK_HAS(message, part)                                      \
+  do {                                                                \
+    const std::string check_has_message_ = (message);                 \
     CHECK_MESSAGE(has(check_has_message_, part), check_has_message_); \
   } while (0)
 
 // The unit cube's corners, scaled so that the coordinates are not all
 // small integers, and its six faces as counterclockwise quads.
-const double kCube[8][3] = {{0, 0, 0}, {1.5, 0, 0}, {0, 2.25, 0}, {1.5, 2.25, 0},
+const double kCube[8][3] = {{0, 0, 0},     {1.5, 0, 0},     {0, 2.25, 0},     {1.5, 2.25, 0},
                             {0, 0, -0.75}, {1.5, 0, -0.75}, {0, 2.25, -0.75}, {1.5, 2.25, -0.75}};
 const int kQuads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
@@ -209,11 +209,10 @@ TEST_CASE("OFF: comments, blank lines, CRLF, counts on the header line, face col
 }
 
 TEST_CASE("OFF: COFF, NOFF and CNOFF keep the positions only") {
-  const Surface c = parse(
-      "COFF\n3 1 0\n1 2 3 255 0 0 255\n4 5 6 0 255 0 255\n7 8 9 0 0 255 255\n3 0 1 2\n", OFF);
+  const Surface c =
+      parse("COFF\n3 1 0\n1 2 3 255 0 0 255\n4 5 6 0 255 0 255\n7 8 9 0 0 255 255\n3 0 1 2\n", OFF);
   CHECK(c.points == std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8, 9});
-  const Surface n = parse(
-      "NOFF\n3 1 0\n1 2 3 0 0 1\n4 5 6 0 0 1\n7 8 9 0 0 1\n3 2 1 0\n", OFF);
+  const Surface n = parse("NOFF\n3 1 0\n1 2 3 0 0 1\n4 5 6 0 0 1\n7 8 9 0 0 1\n3 2 1 0\n", OFF);
   CHECK(n.points == std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8, 9});
   CHECK(n.triangles == std::vector<uint32_t>{2, 1, 0});
   const Surface cn = parse(
@@ -282,17 +281,21 @@ TEST_CASE("OFF: malformed files") {
     const std::string n = error_of("OFF\n3 1 0\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n", OFF, "n.off");
     CHECK_HAS(n, "n.off:4:");
     CHECK_HAS(n, "y coordinate of vertex 1 is not finite");
-    CHECK_HAS(error_of("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 -inf\n3 0 1 2\n", OFF), "t:5: the z coordinate");
-    CHECK_HAS(error_of("OFF\n3 1 0\n0 0 1e999\n1 0 0\n0 1 0\n3 0 1 2\n", OFF), "t:3: the z coordinate of vertex 0 is not finite");
+    CHECK_HAS(error_of("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 -inf\n3 0 1 2\n", OFF),
+              "t:5: the z coordinate");
+    CHECK_HAS(error_of("OFF\n3 1 0\n0 0 1e999\n1 0 0\n0 1 0\n3 0 1 2\n", OFF),
+              "t:3: the z coordinate of vertex 0 is not finite");
     const std::string a = error_of("OFF\n3 1 0\n0 0 0\n1 abc 0\n0 1 0\n3 0 1 2\n", OFF, "a.off");
     CHECK_HAS(a, "a.off:4:");
     CHECK_HAS(a, "expected a number for the y coordinate of vertex 1, found \"abc\"");
-    CHECK_HAS(error_of("OFF\n3 1 0\n0 0 0\n1 0 0x\n0 1 0\n3 0 1 2\n", OFF), "t:4: expected a number");
-    CHECK_HAS(error_of("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", OFF), "t:4: vertex 1 has fewer than 3 coordinates");
+    CHECK_HAS(error_of("OFF\n3 1 0\n0 0 0\n1 0 0x\n0 1 0\n3 0 1 2\n", OFF),
+              "t:4: expected a number");
+    CHECK_HAS(error_of("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", OFF),
+              "t:4: vertex 1 has fewer than 3 coordinates");
   }
   SUBCASE("vertex index out of range, negative or not an integer") {
-    const std::string m = error_of(
-        "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 4000\n", OFF, "bunny.off");
+    const std::string m =
+        error_of("OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 4000\n", OFF, "bunny.off");
     CHECK_HAS(m, "bunny.off:8: vertex index 4000 out of range (the file has 4 vertices)");
     CHECK_HAS(error_of("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", OFF),
               "t:6: vertex index -1 out of range");
@@ -302,9 +305,11 @@ TEST_CASE("OFF: malformed files") {
               "t:6: expected an integer for the vertex count of face 0");
   }
   SUBCASE("faces with fewer than 3 vertices") {
-    const std::string m = error_of("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n2 0 1\n", OFF, "f.off");
+    const std::string m =
+        error_of("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n2 0 1\n", OFF, "f.off");
     CHECK_HAS(m, "f.off:7: face 1 has 2 vertices (at least 3 needed)");
-    CHECK_HAS(error_of("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n-3 0 1 2\n", OFF), "t:6: face 0 has -3 vertices");
+    CHECK_HAS(error_of("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n-3 0 1 2\n", OFF),
+              "t:6: face 0 has -3 vertices");
   }
 }
 
@@ -350,20 +355,27 @@ TEST_CASE("OBJ: malformed files") {
     const std::string r = error_of(tri + "f -1 -2 -4\n", OBJ, "m.obj");
     CHECK_HAS(r, "m.obj:4: relative vertex index -4 out of range (3 vertices so far)");
     CHECK_HAS(error_of(tri + "f 0 1 2\n", OBJ), "t:4: vertex index 0 is invalid");
-    CHECK_HAS(error_of(tri + "f 1 2 99999999999\n", OBJ), "t:4: vertex index 99999999999 out of range");
+    CHECK_HAS(error_of(tri + "f 1 2 99999999999\n", OBJ),
+              "t:4: vertex index 99999999999 out of range");
   }
   SUBCASE("non-numeric tokens") {
-    CHECK_HAS(error_of("v 0 0 0\nv 1 x 0\n", OBJ), "t:2: expected a number for the y coordinate of vertex 2, found \"x\"");
-    CHECK_HAS(error_of(tri + "f 1 2 c\n", OBJ), "t:4: expected an integer for the vertex index, found \"c\"");
+    CHECK_HAS(error_of("v 0 0 0\nv 1 x 0\n", OBJ),
+              "t:2: expected a number for the y coordinate of vertex 2, found \"x\"");
+    CHECK_HAS(error_of(tri + "f 1 2 c\n", OBJ),
+              "t:4: expected an integer for the vertex index, found \"c\"");
     CHECK_HAS(error_of(tri + "f 1 2 3x/1\n", OBJ), "t:4: expected an integer");
   }
   SUBCASE("non-finite coordinates, too few coordinates") {
-    CHECK_HAS(error_of("v 0 0 0\nv 1 0 NaN\n", OBJ), "t:2: the z coordinate of vertex 2 is not finite");
-    CHECK_HAS(error_of("v 0 0 0\nv inf 0 0\n", OBJ), "t:2: the x coordinate of vertex 2 is not finite");
-    CHECK_HAS(error_of("v 0 0 0\nv 1 0\nv 0 1 0\n", OBJ), "t:2: vertex 2 has fewer than 3 coordinates");
+    CHECK_HAS(error_of("v 0 0 0\nv 1 0 NaN\n", OBJ),
+              "t:2: the z coordinate of vertex 2 is not finite");
+    CHECK_HAS(error_of("v 0 0 0\nv inf 0 0\n", OBJ),
+              "t:2: the x coordinate of vertex 2 is not finite");
+    CHECK_HAS(error_of("v 0 0 0\nv 1 0\nv 0 1 0\n", OBJ),
+              "t:2: vertex 2 has fewer than 3 coordinates");
   }
   SUBCASE("faces with fewer than 3 vertices") {
-    CHECK_HAS(error_of(tri + "f 1 2\n", OBJ, "f.obj"), "f.obj:4: face with 2 vertices (at least 3 needed)");
+    CHECK_HAS(error_of(tri + "f 1 2\n", OBJ, "f.obj"),
+              "f.obj:4: face with 2 vertices (at least 3 needed)");
     CHECK_HAS(error_of(tri + "f\n", OBJ), "t:4: face with 0 vertices");
   }
   SUBCASE("empty") { CHECK_HAS(error_of("", OBJ, "e.obj"), "e.obj: empty file"); }
@@ -413,7 +425,8 @@ TEST_CASE("STL: binary, whose header starts with \"solid\", welded to 8 vertices
   // Float coordinates convert exactly.
   std::string one(80, ' ');
   put<uint32_t>(one, 1);
-  for (float f : {0.f, 0.f, 0.f, 0.1f, 0.2f, 0.3f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) put<float>(one, f);
+  for (float f : {0.f, 0.f, 0.f, 0.1f, 0.2f, 0.3f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f})
+    put<float>(one, f);
   put<uint16_t>(one, 0);
   const Surface s = parse(one, STL);
   CHECK(s.points[0] == double(0.1f));
@@ -461,14 +474,15 @@ TEST_CASE("STL: malformed files") {
     const std::string m = error_of(cut, STL, "a.stl");
     CHECK_HAS(m, "a.stl:");
     CHECK_HAS(m, "unexpected end of file in facet");
-    CHECK_HAS(error_of("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0",
-                       STL),
+    CHECK_HAS(error_of("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0", STL),
               "t:5: a vertex in facet 0 has fewer than 3 coordinates");
   }
   SUBCASE("ASCII: bad tokens and numbers") {
-    const std::string head = "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n";
-    CHECK_HAS(error_of(head + "vertex 0 one 0\nendloop\nendfacet\n", STL, "a.stl"),
-              "a.stl:6: expected a number for the coordinate of a vertex in facet 0, found \"one\"");
+    const std::string head =
+        "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n";
+    CHECK_HAS(
+        error_of(head + "vertex 0 one 0\nendloop\nendfacet\n", STL, "a.stl"),
+        "a.stl:6: expected a number for the coordinate of a vertex in facet 0, found \"one\"");
     CHECK_HAS(error_of(head + "vertex 0 nan 0\nendloop\nendfacet\n", STL, "a.stl"),
               "a.stl:6: the coordinate of a vertex in facet 0 is not finite");
     CHECK_HAS(error_of(head + "vertx 0 0 0\nendloop\nendfacet\n", STL, "a.stl"),
@@ -519,42 +533,41 @@ std::string ply_cube_ascii_data() {
 }  // namespace
 
 TEST_CASE("PLY: ASCII cube") {
-  check_cube(parse(ply_cube_header("ascii", "float", "uchar", "int", "vertex_indices") +
-                       ply_cube_ascii_data(),
-                   PLY));
-  check_cube(parse(ply_cube_header("ascii", "double", "uint8", "uint32", "vertex_index") +
-                       ply_cube_ascii_data(),
-                   PLY));
+  check_cube(parse(
+      ply_cube_header("ascii", "float", "uchar", "int", "vertex_indices") + ply_cube_ascii_data(),
+      PLY));
+  check_cube(parse(
+      ply_cube_header("ascii", "double", "uint8", "uint32", "vertex_index") + ply_cube_ascii_data(),
+      PLY));
 }
 
 TEST_CASE("PLY: binary little endian, float and double, uchar/int and int/uint") {
-  check_cube(parse(ply_cube_header("binary_little_endian", "float", "uchar", "int",
-                                   "vertex_indices") +
-                       ply_cube_data<float, uint8_t, int32_t>(false),
-                   PLY));
-  check_cube(parse(ply_cube_header("binary_little_endian", "double", "int", "uint",
-                                   "vertex_index") +
-                       ply_cube_data<double, int32_t, uint32_t>(false),
-                   PLY));
-  check_cube(parse(ply_cube_header("binary_little_endian", "float64", "uint16", "int16",
-                                   "vertex_indices") +
-                       ply_cube_data<double, uint16_t, int16_t>(false),
-                   PLY));
-  check_cube(parse(ply_cube_header("binary_little_endian", "float32", "int8", "uint8",
-                                   "vertex_indices") +
-                       ply_cube_data<float, int8_t, uint8_t>(false),
-                   PLY));
+  check_cube(
+      parse(ply_cube_header("binary_little_endian", "float", "uchar", "int", "vertex_indices") +
+                ply_cube_data<float, uint8_t, int32_t>(false),
+            PLY));
+  check_cube(
+      parse(ply_cube_header("binary_little_endian", "double", "int", "uint", "vertex_index") +
+                ply_cube_data<double, int32_t, uint32_t>(false),
+            PLY));
+  check_cube(parse(
+      ply_cube_header("binary_little_endian", "float64", "uint16", "int16", "vertex_indices") +
+          ply_cube_data<double, uint16_t, int16_t>(false),
+      PLY));
+  check_cube(
+      parse(ply_cube_header("binary_little_endian", "float32", "int8", "uint8", "vertex_indices") +
+                ply_cube_data<float, int8_t, uint8_t>(false),
+            PLY));
 }
 
 TEST_CASE("PLY: binary big endian") {
-  check_cube(parse(ply_cube_header("binary_big_endian", "float", "uchar", "int",
-                                   "vertex_indices") +
+  check_cube(parse(ply_cube_header("binary_big_endian", "float", "uchar", "int", "vertex_indices") +
                        ply_cube_data<float, uint8_t, int32_t>(true),
                    PLY));
-  check_cube(parse(ply_cube_header("binary_big_endian", "double", "ushort", "uint",
-                                   "vertex_index") +
-                       ply_cube_data<double, uint16_t, uint32_t>(true),
-                   PLY));
+  check_cube(
+      parse(ply_cube_header("binary_big_endian", "double", "ushort", "uint", "vertex_index") +
+                ply_cube_data<double, uint16_t, uint32_t>(true),
+            PLY));
 }
 
 TEST_CASE("PLY: extra properties and elements are skipped, in any order") {
@@ -640,23 +653,39 @@ TEST_CASE("PLY: malformed headers") {
             "h.ply:2: unknown PLY format \"binary\"");
   CHECK_HAS(error_of("ply\n" + v3 + f1 + "end_header\n", PLY, "h.ply"),
             "h.ply:8: the PLY header has no format line");
-  CHECK_HAS(error_of("ply\nformat ascii 1.0\nelement vertex 3\nproperty float64x x\n", PLY, "h.ply"),
-            "h.ply:4: unknown property type \"float64x\"");
+  CHECK_HAS(
+      error_of("ply\nformat ascii 1.0\nelement vertex 3\nproperty float64x x\n", PLY, "h.ply"),
+      "h.ply:4: unknown property type \"float64x\"");
   CHECK_HAS(error_of("ply\nformat ascii 1.0\nelement vertex -3\n", PLY, "h.ply"),
             "h.ply:3: expected a non-negative integer count");
-  CHECK_HAS(error_of("ply\nformat ascii 1.0\nproperty float x\n", PLY), "t:3: a property before any element");
-  CHECK_HAS(error_of("ply\nformat ascii 1.0\nelemnt vertex 3\n", PLY), "t:3: unexpected PLY header line");
-  CHECK_HAS(error_of("ply\nformat ascii 1.0\n" + f1 + "end_header\n", PLY), "t:5: the PLY header declares no vertex element");
+  CHECK_HAS(error_of("ply\nformat ascii 1.0\nproperty float x\n", PLY),
+            "t:3: a property before any element");
+  CHECK_HAS(error_of("ply\nformat ascii 1.0\nelemnt vertex 3\n", PLY),
+            "t:3: unexpected PLY header line");
+  CHECK_HAS(error_of("ply\nformat ascii 1.0\n" + f1 + "end_header\n", PLY),
+            "t:5: the PLY header declares no vertex element");
   CHECK_HAS(error_of("ply\nformat ascii 1.0\n" + v3 + "end_header\n", PLY), "no face element");
-  CHECK_HAS(error_of("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n" + f1 + "end_header\n", PLY),
-            "t:3: the vertex element has no z property");
-  CHECK_HAS(error_of("ply\nformat ascii 1.0\n" + v3 + "element face 1\nproperty list uchar int indices\nend_header\n", PLY),
+  CHECK_HAS(
+      error_of("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n" +
+                   f1 + "end_header\n",
+               PLY),
+      "t:3: the vertex element has no z property");
+  CHECK_HAS(error_of("ply\nformat ascii 1.0\n" + v3 +
+                         "element face 1\nproperty list uchar int indices\nend_header\n",
+                     PLY),
             "t:7: the face element has no vertex_indices (or vertex_index) list property");
-  CHECK_HAS(error_of("ply\nformat ascii 1.0\n" + v3 + "element face 1\nproperty list uchar float vertex_indices\nend_header\n", PLY),
+  CHECK_HAS(error_of("ply\nformat ascii 1.0\n" + v3 +
+                         "element face 1\nproperty list uchar float vertex_indices\nend_header\n",
+                     PLY),
             "t:8: face property vertex_indices must have an integer item type");
-  CHECK_HAS(error_of("ply\nformat ascii 1.0\n" + v3 + "element face 1\nproperty list float int vertex_indices\nend_header\n", PLY),
+  CHECK_HAS(error_of("ply\nformat ascii 1.0\n" + v3 +
+                         "element face 1\nproperty list float int vertex_indices\nend_header\n",
+                     PLY),
             "t:8: the length type of list \"vertex_indices\" must be an integer type");
-  CHECK_HAS(error_of("ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float x\nproperty float y\nproperty float z\n" + f1 + "end_header\n", PLY),
+  CHECK_HAS(error_of("ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float "
+                     "x\nproperty float y\nproperty float z\n" +
+                         f1 + "end_header\n",
+                     PLY),
             "t:3: too many vertices");
 }
 
@@ -690,7 +719,8 @@ TEST_CASE("PLY: malformed binary data, with byte offsets") {
     std::string dd;
     put<uint32_t>(dd, 4000000000u);
     const std::string m = error_of(hh + dd + d, PLY, "b.ply");
-    CHECK_HAS(m, "b.ply: byte " + std::to_string(hh.size()) + ": list data of junk 0 declares 4000000000 items");
+    CHECK_HAS(m, "b.ply: byte " + std::to_string(hh.size()) +
+                     ": list data of junk 0 declares 4000000000 items");
   }
   SUBCASE("vertex index out of range or negative") {
     std::string bad = d;
@@ -720,13 +750,14 @@ TEST_CASE("PLY: malformed binary data, with byte offsets") {
     bad[8 * 12 + 17 * 2] = 2;
     CHECK_HAS(error_of(h + bad, PLY, "b.ply"),
               "b.ply: byte " + std::to_string(f0 + 17 * 2) + ": face 2 has 2 vertices");
-    const std::string hs = ply_cube_header("binary_little_endian", "float", "char", "int",
-                                           "vertex_indices");
+    const std::string hs =
+        ply_cube_header("binary_little_endian", "float", "char", "int", "vertex_indices");
     bad[8 * 12 + 17 * 2] = char(-1);
     CHECK_HAS(error_of(hs + bad, PLY), "negative length -1 of list vertex_indices of face 2");
   }
   SUBCASE("no data at all") {
-    CHECK_HAS(error_of(h, PLY, "b.ply"), "b.ply: byte " + std::to_string(v0) + ": element vertex declares 8 items");
+    CHECK_HAS(error_of(h, PLY, "b.ply"),
+              "b.ply: byte " + std::to_string(v0) + ": element vertex declares 8 items");
   }
 }
 
@@ -776,11 +807,11 @@ TEST_CASE("read_surface: files of every format, extension case-insensitive") {
   check_cube(vtm::read_surface(dir.write("CUBE.OFF", cube_off("COFF"))));
   CHECK(vtm::read_surface(dir.write("cube.Stl", cube_stl_binary("solid x"))).num_vertices() == 8);
   CHECK(vtm::read_surface(dir.write("cube.stl", cube_stl_ascii())).num_vertices() == 8);
-  check_cube(vtm::read_surface(
-      dir.write("cube.ply", ply_cube_header("binary_big_endian", "float", "uchar", "int",
-                                            "vertex_indices") +
-                                ply_cube_data<float, uint8_t, int32_t>(true))));
-  const Surface obj = vtm::read_surface(dir.write("tri.v2.obj", "v 0 0 0\nv 1.5 0 0\nv 0 2.25 0\nf 1 2 3\n"));
+  check_cube(vtm::read_surface(dir.write(
+      "cube.ply", ply_cube_header("binary_big_endian", "float", "uchar", "int", "vertex_indices") +
+                      ply_cube_data<float, uint8_t, int32_t>(true))));
+  const Surface obj =
+      vtm::read_surface(dir.write("tri.v2.obj", "v 0 0 0\nv 1.5 0 0\nv 0 2.25 0\nf 1 2 3\n"));
   CHECK(obj.points == std::vector<double>{0, 0, 0, 1.5, 0, 0, 0, 2.25, 0});
   CHECK(obj.triangles == std::vector<uint32_t>{0, 1, 2});
   // A message names the path given.
@@ -831,7 +862,8 @@ TEST_CASE("read_surface: missing files, directories and unknown extensions") {
 TEST_CASE("OFF: a generated 200k-triangle file parses quickly and exactly") {
   // A grid of n x n vertices, 2 (n-1)^2 triangles.
   const int n = 317;
-  std::string off = "OFF\n" + std::to_string(n * n) + " " + std::to_string(2 * (n - 1) * (n - 1)) + " 0\n";
+  std::string off =
+      "OFF\n" + std::to_string(n * n) + " " + std::to_string(2 * (n - 1) * (n - 1)) + " 0\n";
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) off += g(i * 0.1) + " " + g(j / 3.0) + " " + g(i * j * 1e-3) + "\n";
   for (int i = 0; i + 1 < n; ++i)
@@ -842,8 +874,7 @@ TEST_CASE("OFF: a generated 200k-triangle file parses quickly and exactly") {
     }
   const auto t0 = std::chrono::steady_clock::now();
   const Surface s = parse(off, OFF);
-  const double secs =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   REQUIRE(s.num_vertices() == size_t(n) * n);
   REQUIRE(s.num_triangles() == size_t(2) * (n - 1) * (n - 1));
   CHECK(s.points[3 * (5 * n + 7) + 1] == 7 / 3.0);

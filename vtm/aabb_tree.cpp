@@ -38,8 +38,8 @@ inline float float_above(double x) {
 // with respect to the triangle's vertices, edges and face, decided from the
 // dot products of p - a, p - b, p - c with the two edge vectors at a (so a
 // degenerate triangle still gets a point of its hull). Returns |p - q|^2.
-inline double closest_on_triangle(const double* p, const double* a, const double* b, const double* c,
-                                  double* q) {
+inline double closest_on_triangle(const double* p, const double* a, const double* b,
+                                  const double* c, double* q) {
   double ab[3], ac[3], ap[3], bp[3], cp[3];
   for (int k = 0; k < 3; ++k) {
     ab[k] = b[k] - a[k];
@@ -48,7 +48,9 @@ inline double closest_on_triangle(const double* p, const double* a, const double
     bp[k] = p[k] - b[k];
     cp[k] = p[k] - c[k];
   }
-  auto dot = [](const double* u, const double* v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; };
+  auto dot = [](const double* u, const double* v) {
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+  };
   auto sq = [&](const double* x) {
     double d2 = 0;
     for (int k = 0; k < 3; ++k) {
@@ -125,7 +127,8 @@ void AabbTree::build(const double* points, size_t num_points, const uint32_t* tr
     const uint32_t t = idx[s];
     slot_of_[t] = s;
     for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) pts_[9 * size_t(s) + 3 * j + k] = points[3 * size_t(triangles[3 * size_t(t) + j]) + k];
+      for (int k = 0; k < 3; ++k)
+        pts_[9 * size_t(s) + 3 * j + k] = points[3 * size_t(triangles[3 * size_t(t) + j]) + k];
   }
 }
 
@@ -166,15 +169,18 @@ int32_t AabbTree::build_range(std::vector<uint32_t>& idx, const std::vector<doub
   node.child[0] = c0;
   node.child[1] = c1;
   for (int k = 0; k < 3; ++k) {
-    node.lo[0][k] = aabb_detail::float_below(l0[k]), node.hi[0][k] = aabb_detail::float_above(h0[k]);
-    node.lo[1][k] = aabb_detail::float_below(l1[k]), node.hi[1][k] = aabb_detail::float_above(h1[k]);
+    node.lo[0][k] = aabb_detail::float_below(l0[k]),
+    node.hi[0][k] = aabb_detail::float_above(h0[k]);
+    node.lo[1][k] = aabb_detail::float_below(l1[k]),
+    node.hi[1][k] = aabb_detail::float_above(h1[k]);
     lo[k] = std::min(l0[k], l1[k]);
     hi[k] = std::max(h0[k], h1[k]);
   }
   return self;
 }
 
-AabbTree::Closest AabbTree::closest(const double p[3], double max_sq_distance, uint32_t hint) const {
+AabbTree::Closest AabbTree::closest(const double p[3], double max_sq_distance,
+                                    uint32_t hint) const {
   Closest best;
   best.sq_distance = max_sq_distance;
   if (empty()) {

@@ -54,7 +54,8 @@ class AabbTree {
   // than sqrt(max_sq_distance) are considered: with a finite bound, a miss
   // returns triangle == kNone. `hint` (a triangle likely near p, e.g. the
   // answer for a neighbouring query) only speeds the search up.
-  Closest closest(const double p[3], double max_sq_distance = std::numeric_limits<double>::infinity(),
+  Closest closest(const double p[3],
+                  double max_sq_distance = std::numeric_limits<double>::infinity(),
                   uint32_t hint = kNone) const;
   double distance(const double p[3]) const { return closest(p).distance; }
 
@@ -69,9 +70,9 @@ class AabbTree {
   // -inf/+inf for the whole line). p[axis] itself is ignored.
   template <class F>
   void for_each_on_line(int axis, const double p[3], double tmin, double tmax, F&& f) const;
-  std::vector<uint32_t> triangles_on_line(int axis, const double p[3],
-                                          double tmin = -std::numeric_limits<double>::infinity(),
-                                          double tmax = std::numeric_limits<double>::infinity()) const;
+  std::vector<uint32_t> triangles_on_line(
+      int axis, const double p[3], double tmin = -std::numeric_limits<double>::infinity(),
+      double tmax = std::numeric_limits<double>::infinity()) const;
 
  private:
   // Internal node: the boxes of child 0 and child 1, and their references.
@@ -94,9 +95,9 @@ class AabbTree {
                       double hi[3]);
 
   std::vector<Node> nodes_;
-  std::vector<double> pts_;         // 9 per slot
-  std::vector<uint32_t> tri_id_;    // slot -> original triangle
-  std::vector<uint32_t> slot_of_;   // original triangle -> slot
+  std::vector<double> pts_;        // 9 per slot
+  std::vector<uint32_t> tri_id_;   // slot -> original triangle
+  std::vector<uint32_t> slot_of_;  // original triangle -> slot
   int32_t root_ = 0;
   double root_lo_[3] = {0, 0, 0}, root_hi_[3] = {0, 0, 0};
 };
@@ -109,8 +110,12 @@ inline bool box_overlap(const T* alo, const T* ahi, const U* blo, const U* bhi) 
   return alo[0] <= bhi[0] && blo[0] <= ahi[0] && alo[1] <= bhi[1] && blo[1] <= ahi[1] &&
          alo[2] <= bhi[2] && blo[2] <= ahi[2];
 }
-inline double min3(double a, double b, double c) { return a < b ? (a < c ? a : c) : (b < c ? b : c); }
-inline double max3(double a, double b, double c) { return a > b ? (a > c ? a : c) : (b > c ? b : c); }
+inline double min3(double a, double b, double c) {
+  return a < b ? (a < c ? a : c) : (b < c ? b : c);
+}
+inline double max3(double a, double b, double c) {
+  return a > b ? (a > c ? a : c) : (b > c ? b : c);
+}
 // Does the box of the triangle pts meet the closed box [lo, hi]?
 inline bool tri_box_overlap(const double* pts, const double* lo, const double* hi) {
   for (int k = 0; k < 3; ++k) {
@@ -144,7 +149,8 @@ void AabbTree::for_each_in_box(const double lo[3], const double hi[3], F&& f) co
 }
 
 template <class F>
-void AabbTree::for_each_on_line(int axis, const double p[3], double tmin, double tmax, F&& f) const {
+void AabbTree::for_each_on_line(int axis, const double p[3], double tmin, double tmax,
+                                F&& f) const {
   // The line segment as a degenerate box: exact closed containment tests.
   double lo[3] = {p[0], p[1], p[2]}, hi[3] = {p[0], p[1], p[2]};
   lo[axis] = tmin;

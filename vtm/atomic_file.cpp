@@ -14,8 +14,7 @@ AtomicFile::AtomicFile(const std::string& path)
     : path_(path), temp_(path + ".tmp" + std::to_string(long(getpid()))) {
   file_ = std::fopen(temp_.c_str(), "wb");
   if (!file_)
-    throw Error(Error::Code::CannotCreate,
-                "cannot create " + path_ + ": " + std::strerror(errno));
+    throw Error(Error::Code::CannotCreate, "cannot create " + path_ + ": " + std::strerror(errno));
 }
 
 AtomicFile::~AtomicFile() {

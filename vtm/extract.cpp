@@ -216,15 +216,17 @@ size_t peel_boundary_slivers(const Delaunay& dt, const std::vector<double>& poin
     for (uint32_t t = 0; t < slots; ++t) {
       if (!keep[t]) continue;
       int open[4], n_open = 0, closed[4], n_closed = 0;
-      for (int f = 0; f < 4; ++f) (keep[dt.tet_neighbor(t, f)] ? closed[n_closed++] : open[n_open++]) = f;
+      for (int f = 0; f < 4; ++f)
+        (keep[dt.tet_neighbor(t, f)] ? closed[n_closed++] : open[n_open++]) = f;
       if (n_open != 2) continue;
       const auto v = dt.tet_vertices(t);
       // Flat by radius ratio, or a thin wedge (small dihedral angle; the
       // sine relative to the regular tet's, as in sliver.cpp).
       const TetShape shape = tet_shape(&points[3 * size_t(v[0])], &points[3 * size_t(v[1])],
                                        &points[3 * size_t(v[2])], &points[3 * size_t(v[3])]);
-      const double rr = std::min(shape.radius_ratio,
-                                 std::sin(shape.min_dihedral * 3.141592653589793 / 180.0) / 0.9428090415820634);
+      const double rr =
+          std::min(shape.radius_ratio,
+                   std::sin(shape.min_dihedral * 3.141592653589793 / 180.0) / 0.9428090415820634);
       if (!(rr < max_radius_ratio)) continue;
       // The new boundary faces are the closed ones; they share the edge of
       // the two vertices opposite the open faces.
@@ -242,12 +244,13 @@ size_t peel_boundary_slivers(const Delaunay& dt, const std::vector<double>& poin
 
 }  // namespace extract_detail
 
-int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, const double* c, const double* d,
-                       double threshold) {
+int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, const double* c,
+                       const double* d, double threshold) {
   double center[3];
   vtm_delaunay::circumcenter(a, b, c, d, center);
-  const double r = std::sqrt((center[0] - a[0]) * (center[0] - a[0]) + (center[1] - a[1]) * (center[1] - a[1]) +
-                             (center[2] - a[2]) * (center[2] - a[2]));
+  const double r =
+      std::sqrt((center[0] - a[0]) * (center[0] - a[0]) + (center[1] - a[1]) * (center[1] - a[1]) +
+                (center[2] - a[2]) * (center[2] - a[2]));
   if (!std::isfinite(r)) return 0;
   if (inside(tree, center)) return 1;
   return tree.closest(center, threshold * threshold * r * r).distance < threshold * r ? 2 : 0;
@@ -258,7 +261,8 @@ int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, c
 // smallest first (ties by first tet). They are bits of parts thinner than
 // the tets, cut off from their part; the boundary repair leaves the pieces
 // vertex-disjoint, so dropping one keeps the boundary a closed 2-manifold.
-size_t drop_islands(const vtm_delaunay::Delaunay& dt, std::vector<uint8_t>& keep, size_t components) {
+size_t drop_islands(const vtm_delaunay::Delaunay& dt, std::vector<uint8_t>& keep,
+                    size_t components) {
   using namespace extract_detail;
   const uint32_t slots = uint32_t(keep.size());
   std::vector<uint32_t> piece(slots, vtm_delaunay::kNone);
@@ -289,7 +293,8 @@ size_t drop_islands(const vtm_delaunay::Delaunay& dt, std::vector<uint8_t>& keep
   if (sizes.size() <= components) return 0;
   std::vector<uint32_t> order(sizes.size());
   for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return sizes[a] < sizes[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return sizes[a] < sizes[b]; });
   std::vector<uint8_t> drop(sizes.size(), 0);
   size_t dropped = 0, left = sizes.size();
   for (uint32_t i : order) {
@@ -304,22 +309,24 @@ size_t drop_islands(const vtm_delaunay::Delaunay& dt, std::vector<uint8_t>& keep
   return dropped;
 }
 
-TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points, const AabbTree& tree,
-                     double threshold, ExtractStats* stats_out, std::vector<uint32_t>* source, int threads,
-                     size_t components) {
+TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
+                     const AabbTree& tree, double threshold, ExtractStats* stats_out,
+                     std::vector<uint32_t>* source, int threads, size_t components) {
   using namespace extract_detail;
   ExtractStats stats;
   const uint32_t slots = uint32_t(dt.num_tet_slots());
   // The keep rule per tet, in parallel (each tet writes its own byte).
   std::vector<uint8_t> rule(slots, 0);
-  parallel_for(slots, threads > 0 ? unsigned(threads) : engine_threads(), 8192, [&](size_t begin, size_t end) {
-    for (size_t t = begin; t < end; ++t) {
-      if (!dt.is_finite(uint32_t(t))) continue;
-      const auto v = dt.tet_vertices(uint32_t(t));
-      rule[t] = uint8_t(kept_by_extraction(tree, &points[3 * size_t(v[0])], &points[3 * size_t(v[1])],
-                                           &points[3 * size_t(v[2])], &points[3 * size_t(v[3])], threshold));
-    }
-  });
+  parallel_for(slots, threads > 0 ? unsigned(threads) : engine_threads(), 8192,
+               [&](size_t begin, size_t end) {
+                 for (size_t t = begin; t < end; ++t) {
+                   if (!dt.is_finite(uint32_t(t))) continue;
+                   const auto v = dt.tet_vertices(uint32_t(t));
+                   rule[t] = uint8_t(kept_by_extraction(
+                       tree, &points[3 * size_t(v[0])], &points[3 * size_t(v[1])],
+                       &points[3 * size_t(v[2])], &points[3 * size_t(v[3])], threshold));
+                 }
+               });
   std::vector<uint8_t> keep(slots, 0);
   for (uint32_t t = 0; t < slots; ++t) {
     keep[t] = rule[t] != 0;

@@ -30,8 +30,8 @@ constexpr double kKeepDistance = 0.4;
 // the domain, 2 if outside but nearer the boundary than threshold
 // circumradii, 0 if dropped (also for a flat tet, whose circumcenter is
 // not finite). The sliver removal judges tets by the same rule.
-int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, const double* c, const double* d,
-                       double threshold = kKeepDistance);
+int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, const double* c,
+                       const double* d, double threshold = kKeepDistance);
 
 // Inputs:  dt         the Delaunay triangulation of the final points
 //          points     its vertices' coordinates (3 per vertex, dt's indices)
@@ -52,7 +52,8 @@ int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, c
 //          off from their part), are dropped, smallest first.
 constexpr double kIslandShare = 0.005;
 TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
-                     const AabbTree& tree, double threshold = kKeepDistance, ExtractStats* stats = nullptr,
-                     std::vector<uint32_t>* source = nullptr, int threads = 1, size_t components = 0);
+                     const AabbTree& tree, double threshold = kKeepDistance,
+                     ExtractStats* stats = nullptr, std::vector<uint32_t>* source = nullptr,
+                     int threads = 1, size_t components = 0);
 
 }  // namespace vtm

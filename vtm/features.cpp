@@ -80,7 +80,8 @@ Features detect_creases(const Surface& s, const EdgeAdjacency& adj, double angle
       crease = std::atan2(sine, cosine) > threshold;
     }
     if (crease && !dropped.empty() &&
-        std::binary_search(dropped.begin(), dropped.end(), std::make_pair(adj.edges[2 * e], adj.edges[2 * e + 1])))
+        std::binary_search(dropped.begin(), dropped.end(),
+                           std::make_pair(adj.edges[2 * e], adj.edges[2 * e + 1])))
       crease = false;
     if (crease) {
       out.edges.push_back(adj.edges[2 * e]);
@@ -105,7 +106,9 @@ Features detect_creases(const Surface& s, const EdgeAdjacency& adj, double angle
     incident[fill[out.edges[2 * e + 1]]++] = e;
   }
   auto degree = [&](uint32_t v) { return start[v + 1] - start[v]; };
-  auto other = [&](uint32_t e, uint32_t v) { return out.edges[2 * e] == v ? out.edges[2 * e + 1] : out.edges[2 * e]; };
+  auto other = [&](uint32_t e, uint32_t v) {
+    return out.edges[2 * e] == v ? out.edges[2 * e + 1] : out.edges[2 * e];
+  };
 
   for (uint32_t v = 0; v < nv; ++v)
     if (degree(v) == 1 || degree(v) >= 3) out.corners.push_back(v);
@@ -147,7 +150,8 @@ double polyline_length(const Surface& s, const Features& f, size_t p) {
   for (size_t i = f.polyline_offsets[p]; i + 1 < f.polyline_offsets[p + 1]; ++i) {
     const double* a = &s.points[3 * size_t(f.polyline_vertices[i])];
     const double* b = &s.points[3 * size_t(f.polyline_vertices[i + 1])];
-    length += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+    length += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                        (a[2] - b[2]) * (a[2] - b[2]));
   }
   return length;
 }
@@ -156,8 +160,8 @@ double polyline_length(const Surface& s, const Features& f, size_t p) {
 
 namespace features_detail {
 
-ScaleAngles crease_at_scale(const Surface& s, const EdgeAdjacency& adj, const FaceFrames& frames, uint32_t e,
-                            double radius, std::vector<uint32_t>& stamp, uint32_t mark,
+ScaleAngles crease_at_scale(const Surface& s, const EdgeAdjacency& adj, const FaceFrames& frames,
+                            uint32_t e, double radius, std::vector<uint32_t>& stamp, uint32_t mark,
                             std::vector<uint32_t>& queue) {
   ScaleAngles out;
   const uint32_t f1 = adj.edge_faces[2 * e], f2 = adj.edge_faces[2 * e + 1];
@@ -210,7 +214,8 @@ ScaleAngles crease_at_scale(const Surface& s, const EdgeAdjacency& adj, const Fa
     for (int k = 0; k < 3; ++k) {
       const uint32_t g_e = adj.face_edges[3 * size_t(f) + size_t(k)];
       if (g_e == e || !adj.manifold[g_e] || frames.edge_angle[g_e] > kHardAngle) continue;
-      const uint32_t g = adj.edge_faces[2 * g_e] == f ? adj.edge_faces[2 * g_e + 1] : adj.edge_faces[2 * g_e];
+      const uint32_t g =
+          adj.edge_faces[2 * g_e] == f ? adj.edge_faces[2 * g_e + 1] : adj.edge_faces[2 * g_e];
       if (stamp[g] == mark || !within(g)) continue;
       stamp[g] = mark;
       queue.push_back(g);
@@ -326,7 +331,8 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
       for (size_t i = begin; i < end; ++i) {
         const uint32_t e = cand[i];
         if (!adj.manifold[e]) continue;  // borders and non-manifold edges stay
-        const ScaleAngles sa = crease_at_scale(s, adj, frames, e, options.scale, stamp, ++mark, queue);
+        const ScaleAngles sa =
+            crease_at_scale(s, adj, frames, e, options.scale, stamp, ++mark, queue);
         // A hard fold between the edge's own triangles is judged against
         // its sides' spread once, not twice: near a corner the patch takes
         // in faces of the other creases, whose spread says little about it.
@@ -349,10 +355,12 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
       lo[k] = std::min(lo[k], s.points[3 * v + size_t(k)]);
       hi[k] = std::max(hi[k], s.points[3 * v + size_t(k)]);
     }
-  const double diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
-  const double shortest = std::max((options.min_isolated_length > 0 ? options.min_isolated_length : 0.0) * diagonal,
-                                   options.scale > 0 ? 2 * options.scale : 0.0);
+  const double diagonal =
+      std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                (hi[2] - lo[2]) * (hi[2] - lo[2]));
+  const double shortest =
+      std::max((options.min_isolated_length > 0 ? options.min_isolated_length : 0.0) * diagonal,
+               options.scale > 0 ? 2 * options.scale : 0.0);
   const size_t before_short = dropped.size();
   if (shortest > 0 && f.num_edges() > 0) {
     std::vector<uint32_t> degree(s.num_vertices(), 0);
@@ -362,7 +370,8 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
       const size_t m = f.polyline_offsets[p + 1] - f.polyline_offsets[p];
       if (f.polyline_closed(p) || degree[v[0]] != 1 || degree[v[m - 1]] != 1) continue;
       if (!(polyline_length(s, f, p) < shortest)) continue;
-      for (size_t i = 0; i + 1 < m; ++i) dropped.emplace_back(std::min(v[i], v[i + 1]), std::max(v[i], v[i + 1]));
+      for (size_t i = 0; i + 1 < m; ++i)
+        dropped.emplace_back(std::min(v[i], v[i + 1]), std::max(v[i], v[i + 1]));
     }
   }
   const size_t short_dropped = dropped.size() - before_short;

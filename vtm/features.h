@@ -12,11 +12,11 @@ namespace vtm {
 
 // The undirected edges of a surface and the triangles on each side.
 struct EdgeAdjacency {
-  std::vector<uint32_t> edges;      // 2 per edge: vertex a < vertex b, sorted by (a, b)
-  std::vector<uint32_t> edge_faces; // 2 per edge: the triangles on it; the
-                                    // second is kNoFace on a border edge
-  std::vector<uint32_t> face_edges; // 3 per triangle: edge k joins corners k and k+1
-  std::vector<uint8_t> manifold;    // 1 per edge: 1 when exactly two triangles share it
+  std::vector<uint32_t> edges;       // 2 per edge: vertex a < vertex b, sorted by (a, b)
+  std::vector<uint32_t> edge_faces;  // 2 per edge: the triangles on it; the
+                                     // second is kNoFace on a border edge
+  std::vector<uint32_t> face_edges;  // 3 per triangle: edge k joins corners k and k+1
+  std::vector<uint8_t> manifold;     // 1 per edge: 1 when exactly two triangles share it
   size_t num_edges() const { return edges.size() / 2; }
 };
 constexpr uint32_t kNoFace = 0xFFFFFFFFu;
@@ -36,18 +36,20 @@ EdgeAdjacency edge_adjacency(const Surface& s);
 // polyline_edges[polyline_offsets[p] - p .. polyline_offsets[p+1] - p - 1)
 // (one fewer); a closed loop repeats its first vertex at its end.
 struct Features {
-  std::vector<uint32_t> edges;            // 2 per crease edge: a < b, sorted by (a, b)
-  std::vector<uint32_t> polyline_offsets; // num_polylines() + 1, from 0
+  std::vector<uint32_t> edges;             // 2 per crease edge: a < b, sorted by (a, b)
+  std::vector<uint32_t> polyline_offsets;  // num_polylines() + 1, from 0
   std::vector<uint32_t> polyline_vertices;
-  std::vector<uint32_t> polyline_edges;   // indices into edges (edge i = edges[2i], edges[2i+1])
-  std::vector<uint32_t> corners;          // sorted vertex indices
+  std::vector<uint32_t> polyline_edges;  // indices into edges (edge i = edges[2i], edges[2i+1])
+  std::vector<uint32_t> corners;         // sorted vertex indices
   // What the filters did (detect_features with FeatureOptions): edges sharp
   // between their two triangles, those of them not sharp at the mesh's
   // scale, and those dropped as short isolated creases.
   size_t candidate_edges = 0, smooth_at_scale = 0, short_dropped = 0;
 
   size_t num_edges() const { return edges.size() / 2; }
-  size_t num_polylines() const { return polyline_offsets.empty() ? 0 : polyline_offsets.size() - 1; }
+  size_t num_polylines() const {
+    return polyline_offsets.empty() ? 0 : polyline_offsets.size() - 1;
+  }
   // First and one-past-last index into polyline_edges for polyline p.
   size_t polyline_edge_begin(size_t p) const { return polyline_offsets[p] - p; }
   size_t polyline_edge_end(size_t p) const { return polyline_offsets[p + 1] - p - 1; }
@@ -77,7 +79,8 @@ struct Features {
 //          20 degrees; fitting them would pin vertices on noise). 0 keeps
 //          every crease.
 // Complexity: O(T log T).
-Features detect_features(const Surface& s, double angle_degrees = 20.0, double min_isolated_length = 0.05);
+Features detect_features(const Surface& s, double angle_degrees = 20.0,
+                         double min_isolated_length = 0.05);
 
 // How detect_features judges an edge.
 struct FeatureOptions {
@@ -125,8 +128,8 @@ struct ScaleAngles {
 // Judges the manifold edge e of adj at the given radius (see
 // FeatureOptions::scale). stamp (one entry per triangle, never holding
 // `mark` on entry) and queue are scratch space.
-ScaleAngles crease_at_scale(const Surface& s, const EdgeAdjacency& adj, const FaceFrames& frames, uint32_t e,
-                            double radius, std::vector<uint32_t>& stamp, uint32_t mark,
+ScaleAngles crease_at_scale(const Surface& s, const EdgeAdjacency& adj, const FaceFrames& frames,
+                            uint32_t e, double radius, std::vector<uint32_t>& stamp, uint32_t mark,
                             std::vector<uint32_t>& queue);
 }  // namespace features_detail
 

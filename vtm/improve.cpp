@@ -45,7 +45,11 @@ class Improver {
  public:
   Improver(TetMesh& mesh, const std::vector<VertexFreedom>& freedom, const AabbTree* tree,
            const ImproveOptions& options)
-      : mesh_(mesh), points_(mesh.points), freedom_(freedom), tree_(tree), options_(options),
+      : mesh_(mesh),
+        points_(mesh.points),
+        freedom_(freedom),
+        tree_(tree),
+        options_(options),
         nv_(mesh.num_vertices()) {
     tets_ = mesh.tets;
     const size_t nt = tets_.size() / 4;
@@ -205,9 +209,12 @@ class Improver {
       if (refs_[ts[i]] != ref) return false;
       int pos[4], n = 2;
       for (int p = 0; p < 4; ++p) {
-        if (q[p] == a) pos[0] = p;
-        else if (q[p] == b) pos[1] = p;
-        else pos[n++] = p;
+        if (q[p] == a)
+          pos[0] = p;
+        else if (q[p] == b)
+          pos[1] = p;
+        else
+          pos[n++] = p;
       }
       int inversions = 0;
       for (int x = 0; x < 4; ++x)
@@ -289,7 +296,8 @@ class Improver {
     std::vector<uint8_t> next(nv_, 0);
     size_t moves = 0;
     for (uint32_t v = 0; v < nv_; ++v) {
-      if (!touched_[v] || freedom_[v] == VertexFreedom::fixed || first_[v] == first_[v + 1]) continue;
+      if (!touched_[v] || freedom_[v] == VertexFreedom::fixed || first_[v] == first_[v + 1])
+        continue;
       if (!smooth_vertex(v)) continue;
       ++moves;
       for (uint32_t i = first_[v]; i < first_[v + 1]; ++i)
@@ -320,7 +328,8 @@ class Improver {
     const double keep[3] = {x[0], x[1], x[2]};
     std::copy(p, p + 3, x);
     double sum = 0;
-    for (uint32_t i = first_[v]; i < first_[v + 1]; ++i) sum += tet_quality(&tets_[4 * size_t(incident_[i])]);
+    for (uint32_t i = first_[v]; i < first_[v + 1]; ++i)
+      sum += tet_quality(&tets_[4 * size_t(incident_[i])]);
     std::copy(keep, keep + 3, x);
     return sum;
   }
@@ -333,7 +342,8 @@ class Improver {
       sum0 += quality_[incident_[i]];
       min0 = std::min(min0, quality_[incident_[i]]);
     }
-    const double edge = mean_star_edge(points_, tets_, incident_.data() + first_[v], first_[v + 1] - first_[v], v);
+    const double edge =
+        mean_star_edge(points_, tets_, incident_.data() + first_[v], first_[v + 1] - first_[v], v);
     if (edge == 0) return false;
 
     // Forward differences: the sum at the start is known.
@@ -364,7 +374,8 @@ class Improver {
     const double length = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
     if (!(length > 0) || !std::isfinite(length)) return false;
 
-    for (double step = (on_surface ? kFirstSurfaceStep : kFirstStep) * edge; step > kLastStep * edge; step *= 0.5) {
+    for (double step = (on_surface ? kFirstSurfaceStep : kFirstStep) * edge;
+         step > kLastStep * edge; step *= 0.5) {
       for (int k = 0; k < 3; ++k) x[k] = start[k] + step * g[k] / length;
       if (on_surface) {
         const AabbTree::Closest c = tree_->closest(x);
@@ -393,7 +404,7 @@ class Improver {
   std::vector<double> quality_;
   std::vector<uint8_t> dead_;
   std::vector<uint8_t> touched_;              // per vertex: a candidate of the next sweep
-  std::vector<uint32_t> first_, incident_;   // vertex -> live tets
+  std::vector<uint32_t> first_, incident_;    // vertex -> live tets
   bool tets_changed_ = true;                  // first_ / incident_ out of date
   std::vector<uint32_t> tri_first_, tri_of_;  // vertex -> boundary triangles
 };
@@ -408,14 +419,15 @@ double mean_star_edge(const std::vector<double>& points, const std::vector<uint3
   for (size_t i = 0; i < count; ++i)
     for (int k = 0; k < 4; ++k) {
       const double* y = &points[3 * size_t(tets[4 * size_t(incident[i]) + size_t(k)])];
-      const double d2 = (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) + (x[2] - y[2]) * (x[2] - y[2]);
+      const double d2 = (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) +
+                        (x[2] - y[2]) * (x[2] - y[2]);
       if (d2 > 0) edge += std::sqrt(d2), ++edges;
     }
   return edges > 0 ? edge / edges : 0.0;
 }
 
-ImproveStats improve_mesh(TetMesh& mesh, const std::vector<VertexFreedom>& freedom, const AabbTree* tree,
-                          const ImproveOptions& options) {
+ImproveStats improve_mesh(TetMesh& mesh, const std::vector<VertexFreedom>& freedom,
+                          const AabbTree* tree, const ImproveOptions& options) {
   using namespace improve_detail;
   if (freedom.size() != mesh.num_vertices())
     throw Error(Error::Code::Internal, "improve_mesh: one freedom per vertex expected");

@@ -75,7 +75,7 @@ double mean_star_edge(const std::vector<double>& points, const std::vector<uint3
 // Output:  mesh's tets and points improved in place (tet_refs, if given,
 //          follow the tets: a new tet takes the ref of those it replaces);
 //          the figures of the run.
-ImproveStats improve_mesh(TetMesh& mesh, const std::vector<VertexFreedom>& freedom, const AabbTree* tree,
-                          const ImproveOptions& options = {});
+ImproveStats improve_mesh(TetMesh& mesh, const std::vector<VertexFreedom>& freedom,
+                          const AabbTree* tree, const ImproveOptions& options = {});
 
 }  // namespace vtm

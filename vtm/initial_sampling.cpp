@@ -24,8 +24,10 @@ std::vector<double> initial_sampling(const SizingGrid& field, size_t n, uint64_t
   const double dv = g.h * g.h * g.h;
   double total = 0;
   for (size_t node = 0; node < g.num_nodes(); ++node)
-    if (field.inside[node]) total += dv / (double(field.mu[node]) * field.mu[node] * field.mu[node]);
-  if (!(total > 0)) throw Error(Error::Code::BadInput, "no sizing grid node lies inside the domain");
+    if (field.inside[node])
+      total += dv / (double(field.mu[node]) * field.mu[node] * field.mu[node]);
+  if (!(total > 0))
+    throw Error(Error::Code::BadInput, "no sizing grid node lies inside the domain");
   const double scale = double(n) / total;
 
   std::vector<double> points;
@@ -47,8 +49,8 @@ std::vector<double> initial_sampling(const SizingGrid& field, size_t n, uint64_t
         const double mu = field.mu[node];
         const double want = scale * dv / (mu * mu * mu) + carry;
         // The last inside node takes exactly what is left.
-        long long count = inside_left == 0 ? (long long)(n) - (long long)(placed)
-                                           : (long long)std::llround(want);
+        long long count =
+            inside_left == 0 ? (long long)(n) - (long long)(placed) : (long long)std::llround(want);
         if (count < 0) count = 0;
         if (placed + size_t(count) > n) count = (long long)(n - placed);
         double residual = want - double(count);

@@ -23,7 +23,7 @@ inline int orient2d_perturbed(const double* a, const double* b, const double* q,
   const int s = vtm_delaunay::orient2d(A, B, Q);
   if (s != 0) return s;
   // d/dQ_u = A_w - B_w, d/dQ_w = B_u - A_u: exact signs by comparison.
-  const int su = sign_of(a[w] - b[w]) , sw = sign_of(b[u] - a[u]);
+  const int su = sign_of(a[w] - b[w]), sw = sign_of(b[u] - a[u]);
   if (kPower[u] < kPower[w]) return su != 0 ? su : sw;
   return sw != 0 ? sw : su;
 }
@@ -32,7 +32,8 @@ inline int orient2d_perturbed(const double* a, const double* b, const double* q,
 // projected on ((k+1)%3, (k+2)%3).
 inline int normal_sign(const double* tri, int k) {
   const int u = (k + 1) % 3, w = (k + 2) % 3;
-  const double A[2] = {tri[u], tri[w]}, B[2] = {tri[3 + u], tri[3 + w]}, C[2] = {tri[6 + u], tri[6 + w]};
+  const double A[2] = {tri[u], tri[w]}, B[2] = {tri[3 + u], tri[3 + w]},
+               C[2] = {tri[6 + u], tri[6 + w]};
   return vtm_delaunay::orient2d(A, B, C);
 }
 
@@ -118,8 +119,10 @@ void inside_line(const AabbTree& tree, int axis, const double p[3], const double
       size_t lo = 0, hi = n;
       while (lo < hi) {
         const size_t mid = lo + (hi - lo) / 2;
-        if (ahead(mid)) lo = mid + 1;
-        else hi = mid;
+        if (ahead(mid))
+          lo = mid + 1;
+        else
+          hi = mid;
       }
       k = lo;
     }

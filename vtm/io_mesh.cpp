@@ -55,12 +55,14 @@ void check_writable(const std::string& path, const TetMesh& m) {
            " out of range (" + std::to_string(nv) + " vertices)");
   for (size_t i = 0; i < m.triangles.size(); ++i)
     if (m.triangles[i] >= nv)
-      fail("triangle " + std::to_string(i / 3) + ": vertex index " + std::to_string(m.triangles[i]) +
-           " out of range (" + std::to_string(nv) + " vertices)");
+      fail("triangle " + std::to_string(i / 3) + ": vertex index " +
+           std::to_string(m.triangles[i]) + " out of range (" + std::to_string(nv) + " vertices)");
 }
 
 inline int tet_ref(const TetMesh& m, size_t t) { return m.tet_refs.empty() ? 0 : m.tet_refs[t]; }
-inline int tri_ref(const TetMesh& m, size_t t) { return m.triangle_refs.empty() ? 0 : m.triangle_refs[t]; }
+inline int tri_ref(const TetMesh& m, size_t t) {
+  return m.triangle_refs.empty() ? 0 : m.triangle_refs[t];
+}
 
 // Medit .mesh, MeshVersionFormatted 2 (double precision), 1-based indices.
 void write_medit(FILE* f, const TetMesh& m) {
@@ -104,13 +106,16 @@ CellQuality cell_quality(const TetMesh& m) {
 // cell data radius_ratio, min_dihedral (degrees) and region (tet_refs).
 void write_vtk(FILE* f, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets();
-  std::fprintf(f, "# vtk DataFile Version 3.0\nvtm tetrahedral mesh\nASCII\nDATASET UNSTRUCTURED_GRID\n");
+  std::fprintf(
+      f, "# vtk DataFile Version 3.0\nvtm tetrahedral mesh\nASCII\nDATASET UNSTRUCTURED_GRID\n");
   std::fprintf(f, "POINTS %zu double\n", nv);
   for (size_t i = 0; i < nv; ++i)
-    std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1], m.points[3 * i + 2]);
+    std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1],
+                 m.points[3 * i + 2]);
   std::fprintf(f, "CELLS %zu %zu\n", nt, 5 * nt);
   for (size_t t = 0; t < nt; ++t)
-    std::fprintf(f, "4 %u %u %u %u\n", m.tets[4 * t], m.tets[4 * t + 1], m.tets[4 * t + 2], m.tets[4 * t + 3]);
+    std::fprintf(f, "4 %u %u %u %u\n", m.tets[4 * t], m.tets[4 * t + 1], m.tets[4 * t + 2],
+                 m.tets[4 * t + 3]);
   std::fprintf(f, "CELL_TYPES %zu\n", nt);
   for (size_t t = 0; t < nt; ++t) std::fputs("10\n", f);
   const CellQuality q = cell_quality(m);
@@ -134,32 +139,45 @@ void write_vtu(FILE* f, const TetMesh& m) {
                "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
                nv, nt);
   for (size_t i = 0; i < nv; ++i)
-    std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1], m.points[3 * i + 2]);
+    std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1],
+                 m.points[3 * i + 2]);
   std::fprintf(f,
                "        </DataArray>\n      </Points>\n      <Cells>\n"
                "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
   for (size_t t = 0; t < nt; ++t)
-    std::fprintf(f, "%u %u %u %u\n", m.tets[4 * t], m.tets[4 * t + 1], m.tets[4 * t + 2], m.tets[4 * t + 3]);
-  std::fprintf(f, "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    std::fprintf(f, "%u %u %u %u\n", m.tets[4 * t], m.tets[4 * t + 1], m.tets[4 * t + 2],
+                 m.tets[4 * t + 3]);
+  std::fprintf(f,
+               "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
+               "format=\"ascii\">\n");
   for (size_t t = 0; t < nt; ++t) std::fprintf(f, "%zu\n", 4 * (t + 1));
-  std::fprintf(f, "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+  std::fprintf(
+      f,
+      "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
   for (size_t t = 0; t < nt; ++t) std::fputs("10\n", f);
-  std::fprintf(f, "        </DataArray>\n      </Cells>\n      <CellData Scalars=\"radius_ratio\">\n");
+  std::fprintf(f,
+               "        </DataArray>\n      </Cells>\n      <CellData Scalars=\"radius_ratio\">\n");
   const CellQuality q = cell_quality(m);
   std::fprintf(f, "        <DataArray type=\"Float64\" Name=\"radius_ratio\" format=\"ascii\">\n");
   for (double x : q.radius_ratio) std::fprintf(f, "%.17g\n", x);
-  std::fprintf(f, "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"min_dihedral\" format=\"ascii\">\n");
+  std::fprintf(f,
+               "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"min_dihedral\" "
+               "format=\"ascii\">\n");
   for (double x : q.min_dihedral) std::fprintf(f, "%.17g\n", x);
-  std::fprintf(f, "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"region\" format=\"ascii\">\n");
+  std::fprintf(f,
+               "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"region\" "
+               "format=\"ascii\">\n");
   for (size_t t = 0; t < nt; ++t) std::fprintf(f, "%d\n", tet_ref(m, t));
-  std::fprintf(f, "        </DataArray>\n      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
+  std::fprintf(
+      f,
+      "        </DataArray>\n      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
 }
 
 // Gmsh entities: one per distinct ref (sorted), tag = position + 1.
 struct Entities {
-  std::vector<int> refs;              // the distinct refs
-  std::vector<double> box;            // 6 per entity: min xyz, max xyz
-  std::vector<size_t> count;          // elements per entity
+  std::vector<int> refs;      // the distinct refs
+  std::vector<double> box;    // 6 per entity: min xyz, max xyz
+  std::vector<size_t> count;  // elements per entity
   int tag_of(int ref) const {
     return int(std::lower_bound(refs.begin(), refs.end(), ref) - refs.begin()) + 1;
   }
@@ -210,13 +228,16 @@ Entities make_entities(const TetMesh& m, const std::vector<uint32_t>& elements, 
 // (type 2), then tets (type 4).
 void write_msh41(FILE* f, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets(), nf = m.triangles.size() / 3;
-  const Entities surf = make_entities(m, m.triangles, 3, [&](size_t i) { return tri_ref(m, i); }, false);
-  const Entities vol = make_entities(m, m.tets, 4, [&](size_t i) { return tet_ref(m, i); }, true);
+  const Entities surf = make_entities(
+      m, m.triangles, 3, [&](size_t i) { return tri_ref(m, i); }, false);
+  const Entities vol = make_entities(
+      m, m.tets, 4, [&](size_t i) { return tet_ref(m, i); }, true);
   std::fprintf(f, "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
   std::fprintf(f, "$Entities\n0 0 %zu %zu\n", surf.refs.size(), vol.refs.size());
   auto entity = [&](const Entities& e, size_t k) {
-    std::fprintf(f, "%zu %.17g %.17g %.17g %.17g %.17g %.17g", k + 1, e.box[6 * k], e.box[6 * k + 1],
-                 e.box[6 * k + 2], e.box[6 * k + 3], e.box[6 * k + 4], e.box[6 * k + 5]);
+    std::fprintf(f, "%zu %.17g %.17g %.17g %.17g %.17g %.17g", k + 1, e.box[6 * k],
+                 e.box[6 * k + 1], e.box[6 * k + 2], e.box[6 * k + 3], e.box[6 * k + 4],
+                 e.box[6 * k + 5]);
     if (e.refs[k] > 0)
       std::fprintf(f, " 1 %d", e.refs[k]);
     else
@@ -247,7 +268,8 @@ void write_msh41(FILE* f, const TetMesh& m) {
     std::fprintf(f, "1 %zu 1 %zu\n3 1 0 %zu\n", nv, nv, nv);
     for (size_t i = 0; i < nv; ++i) std::fprintf(f, "%zu\n", i + 1);
     for (size_t i = 0; i < nv; ++i)
-      std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1], m.points[3 * i + 2]);
+      std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1],
+                   m.points[3 * i + 2]);
   }
   std::fprintf(f, "$EndNodes\n");
 
@@ -282,11 +304,14 @@ void write_msh41(FILE* f, const TetMesh& m) {
 // entity (numbered per distinct ref, as in 4.1).
 void write_msh22(FILE* f, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets(), nf = m.triangles.size() / 3;
-  const Entities surf = make_entities(m, m.triangles, 3, [&](size_t i) { return tri_ref(m, i); }, false);
-  const Entities vol = make_entities(m, m.tets, 4, [&](size_t i) { return tet_ref(m, i); }, true);
+  const Entities surf = make_entities(
+      m, m.triangles, 3, [&](size_t i) { return tri_ref(m, i); }, false);
+  const Entities vol = make_entities(
+      m, m.tets, 4, [&](size_t i) { return tet_ref(m, i); }, true);
   std::fprintf(f, "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n%zu\n", nv);
   for (size_t i = 0; i < nv; ++i)
-    std::fprintf(f, "%zu %.17g %.17g %.17g\n", i + 1, m.points[3 * i], m.points[3 * i + 1], m.points[3 * i + 2]);
+    std::fprintf(f, "%zu %.17g %.17g %.17g\n", i + 1, m.points[3 * i], m.points[3 * i + 1],
+                 m.points[3 * i + 2]);
   std::fprintf(f, "$EndNodes\n$Elements\n%zu\n", nf + nt);
   size_t tag = 1;
   for (size_t i = 0; i < nf; ++i) {
@@ -313,8 +338,8 @@ void write_tetgen(const std::string& base, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets(), nf = m.triangles.size() / 3;
   std::fprintf(node.stream(), "# vtm tetrahedral mesh\n%zu 3 0 0\n", nv);
   for (size_t i = 0; i < nv; ++i)
-    std::fprintf(node.stream(), "%zu %.17g %.17g %.17g\n", i + 1, m.points[3 * i], m.points[3 * i + 1],
-                 m.points[3 * i + 2]);
+    std::fprintf(node.stream(), "%zu %.17g %.17g %.17g\n", i + 1, m.points[3 * i],
+                 m.points[3 * i + 1], m.points[3 * i + 2]);
   const bool regions = !m.tet_refs.empty();
   std::fprintf(ele.stream(), "# vtm tetrahedral mesh\n%zu 4 %d\n", nt, regions ? 1 : 0);
   for (size_t t = 0; t < nt; ++t) {
@@ -330,7 +355,8 @@ void write_tetgen(const std::string& base, const TetMesh& m) {
   const AtomicFile* files[3] = {&node, &ele, &face};
   for (int i = 0; i < 3; ++i)
     if (std::fflush(files[i]->stream()) != 0 || std::ferror(files[i]->stream()))
-      throw Error(Error::Code::CannotCreate, "cannot write " + names[i] + ": " + std::strerror(errno));
+      throw Error(Error::Code::CannotCreate,
+                  "cannot write " + names[i] + ": " + std::strerror(errno));
   node.commit();
   ele.commit();
   face.commit();
@@ -341,8 +367,9 @@ void write_tetgen(const std::string& base, const TetMesh& m) {
 void check_mesh_path(const std::string& path) {
   const std::string ext = io_mesh_detail::extension(path);
   if (ext != ".mesh" && ext != ".vtk" && ext != ".vtu" && ext != ".msh" && ext != ".ele")
-    throw Error(Error::Code::Usage, "unknown output format for " + path +
-                                        " (known: .mesh, .vtk, .vtu, .msh, .ele for TetGen .node/.ele/.face)");
+    throw Error(Error::Code::Usage,
+                "unknown output format for " + path +
+                    " (known: .mesh, .vtk, .vtu, .msh, .ele for TetGen .node/.ele/.face)");
 }
 
 void write_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions& options) {
@@ -369,6 +396,8 @@ void write_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions
   out.commit();
 }
 
-void write_mesh(const std::string& path, const TetMesh& mesh) { write_mesh(path, mesh, WriteOptions()); }
+void write_mesh(const std::string& path, const TetMesh& mesh) {
+  write_mesh(path, mesh, WriteOptions());
+}
 
 }  // namespace vtm

@@ -75,7 +75,9 @@ class Lexer {
   size_t line() const { return line_; }
   size_t remaining() const { return size_t(end_ - p_); }
 
-  [[noreturn]] void fail(size_t line, const std::string& what) const { fail_line(name_, line, what); }
+  [[noreturn]] void fail(size_t line, const std::string& what) const {
+    fail_line(name_, line, what);
+  }
   [[noreturn]] void fail_eof(const std::string& expected) const {
     fail_line(name_, last_line_ ? last_line_ : 1, "unexpected end of file: expected " + expected);
   }
@@ -192,7 +194,8 @@ struct What {
   What(std::string_view t, std::string_view k, std::string_view i) : text(t), kind(k), id(i) {}
   std::string str() const {
     std::string s(text);
-    if (!kind.empty()) s += " of " + std::string(kind) + " " + (id.empty() ? std::to_string(item) : std::string(id));
+    if (!kind.empty())
+      s += " of " + std::string(kind) + " " + (id.empty() ? std::to_string(item) : std::string(id));
     return s;
   }
 };
@@ -206,7 +209,8 @@ double to_real(const Lexer& lx, const Tok& t, const What& what) {
     lx.fail(t.line, "the " + what.str() + " is not a finite number (" + quoted(t.text) + ")");
   }
   if (ec == std::errc::result_out_of_range)
-    lx.fail(t.line, "the " + what.str() + " " + quoted(t.text) + " is out of the range of double precision");
+    lx.fail(t.line, "the " + what.str() + " " + quoted(t.text) +
+                        " is out of the range of double precision");
   lx.fail(t.line, "expected a number for the " + what.str() + ", found " + quoted(t.text));
 }
 
@@ -239,8 +243,9 @@ uint64_t to_count(const Lexer& lx, const Tok& t, const What& what, size_t min_by
   // Small counts are left to the parse, which names the precise place the
   // file ends; they cannot cause a large allocation.
   if (n > 1024 && n > lx.remaining() / min_bytes)
-    lx.fail(t.line, "the " + what.str() + " " + std::to_string(n) + " does not fit in the rest of the file (" +
-                        std::to_string(lx.remaining()) + " bytes)");
+    lx.fail(t.line, "the " + what.str() + " " + std::to_string(n) +
+                        " does not fit in the rest of the file (" + std::to_string(lx.remaining()) +
+                        " bytes)");
   return n;
 }
 
@@ -294,7 +299,8 @@ TetMesh read_medit(const std::string& text, const std::string& name) {
   TetMesh m;
   Tok t = lx.next("MeshVersionFormatted");
   if (!iequals(t.text, "MeshVersionFormatted"))
-    lx.fail(t.line, "expected \"MeshVersionFormatted\" (a Medit .mesh file), found " + quoted(t.text));
+    lx.fail(t.line,
+            "expected \"MeshVersionFormatted\" (a Medit .mesh file), found " + quoted(t.text));
   t = lx.next("the version after MeshVersionFormatted");
   const int64_t version = to_int(lx, t, "MeshVersionFormatted version");
   if (version < 1 || version > 4)
@@ -304,12 +310,14 @@ TetMesh read_medit(const std::string& text, const std::string& name) {
     if (!lx.skip_space()) break;  // End is optional at the end of the file
     const Tok k = lx.next("a keyword");
     if (!is_keyword(k.text))
-      lx.fail(k.line, "expected a keyword (Vertices, Triangles, Tetrahedra, End, ...), found " + quoted(k.text));
+      lx.fail(k.line, "expected a keyword (Vertices, Triangles, Tetrahedra, End, ...), found " +
+                          quoted(k.text));
     if (iequals(k.text, "End")) break;
     if (iequals(k.text, "Dimension")) {
       const Tok d = lx.next("the dimension");
       const int64_t dim = to_int(lx, d, "dimension");
-      if (dim != 3) lx.fail(d.line, "Dimension " + std::to_string(dim) + ": only 3D meshes can be read");
+      if (dim != 3)
+        lx.fail(d.line, "Dimension " + std::to_string(dim) + ": only 3D meshes can be read");
       dimension = true;
     } else if (iequals(k.text, "Vertices")) {
       if (!dimension) lx.fail(k.line, "Vertices before Dimension (Dimension 3 must come first)");
@@ -318,25 +326,29 @@ TetMesh read_medit(const std::string& text, const std::string& name) {
       const uint64_t n = next_count(lx, "number of vertices", 8);
       m.points.resize(3 * n);
       for (uint64_t i = 0; i < n; ++i) {
-        for (int c = 0; c < 3; ++c) m.points[3 * i + c] = next_real(lx, What(kAxis[c], "vertex", i + 1));
+        for (int c = 0; c < 3; ++c)
+          m.points[3 * i + c] = next_real(lx, What(kAxis[c], "vertex", i + 1));
         next_ref(lx, What("ref", "vertex", i + 1));
       }
     } else if (iequals(k.text, "Triangles") || iequals(k.text, "Tetrahedra")) {
       const bool is_tet = iequals(k.text, "Tetrahedra");
       const int nodes = is_tet ? 4 : 3;
       const char* kind = is_tet ? "tetrahedron" : "triangle";
-      if (!vertices) lx.fail(k.line, std::string(k.text) + " before Vertices (Vertices must come first)");
+      if (!vertices)
+        lx.fail(k.line, std::string(k.text) + " before Vertices (Vertices must come first)");
       bool& seen = is_tet ? tets : triangles;
       if (seen) lx.fail(k.line, "a second " + std::string(k.text) + " section");
       seen = true;
-      const uint64_t n = next_count(lx, is_tet ? "number of tetrahedra" : "number of triangles", 2 * (nodes + 1));
+      const uint64_t n =
+          next_count(lx, is_tet ? "number of tetrahedra" : "number of triangles", 2 * (nodes + 1));
       std::vector<uint32_t>& elements = is_tet ? m.tets : m.triangles;
       std::vector<int>& refs = is_tet ? m.tet_refs : m.triangle_refs;
       elements.resize(nodes * n);
       refs.resize(n);
       for (uint64_t i = 0; i < n; ++i) {
         for (int c = 0; c < nodes; ++c)
-          elements[nodes * i + c] = next_index(lx, What("vertex", kind, i + 1), 1, m.num_vertices());
+          elements[nodes * i + c] =
+              next_index(lx, What("vertex", kind, i + 1), 1, m.num_vertices());
         refs[i] = next_ref(lx, What("ref", kind, i + 1));
       }
     } else {
@@ -361,8 +373,10 @@ TetMesh read_vtk(const std::string& text, const std::string& name) {
     lx.fail(1, "not a VTK legacy file (the first line must be \"# vtk DataFile Version x.x\")");
   lx.raw_line();  // the title
   const Tok format = lx.next("ASCII or BINARY");
-  if (iequals(format.text, "BINARY")) lx.fail(format.line, "binary VTK files cannot be read (ASCII only)");
-  if (!iequals(format.text, "ASCII")) lx.fail(format.line, "expected ASCII, found " + quoted(format.text));
+  if (iequals(format.text, "BINARY"))
+    lx.fail(format.line, "binary VTK files cannot be read (ASCII only)");
+  if (!iequals(format.text, "ASCII"))
+    lx.fail(format.line, "expected ASCII, found " + quoted(format.text));
   Tok t = lx.next("DATASET");
   if (!iequals(t.text, "DATASET")) lx.fail(t.line, "expected DATASET, found " + quoted(t.text));
   t = lx.next("the dataset type");
@@ -379,10 +393,12 @@ TetMesh read_vtk(const std::string& text, const std::string& name) {
     for (uint64_t a = 0; a < arrays; ++a) {
       lx.next("an array name");
       const uint64_t comps = next_count(lx, "number of components", 2);
-      const uint64_t tuples = next_count(lx, "number of tuples", 2, std::numeric_limits<uint64_t>::max());
+      const uint64_t tuples =
+          next_count(lx, "number of tuples", 2, std::numeric_limits<uint64_t>::max());
       lx.next("the array type");
       if (comps && tuples > lx.remaining() / (2 * comps))
-        lx.fail(at.line, "FIELD array " + std::to_string(a + 1) + " does not fit in the rest of the file");
+        lx.fail(at.line,
+                "FIELD array " + std::to_string(a + 1) + " does not fit in the rest of the file");
       for (uint64_t i = 0; i < comps * tuples; ++i) lx.next("a FIELD value");
     }
   };
@@ -414,7 +430,8 @@ TetMesh read_vtk(const std::string& text, const std::string& name) {
       if (cells) lx.fail(k.line, "a second CELLS section");
       cells = true;
       const uint64_t a = next_count(lx, "number of cells", 2);
-      const uint64_t b = next_count(lx, "size of the cell list", 2, std::numeric_limits<uint64_t>::max());
+      const uint64_t b =
+          next_count(lx, "size of the cell list", 2, std::numeric_limits<uint64_t>::max());
       const size_t nv = m.num_vertices();
       if (iequals(lx.peek().text, "OFFSETS")) {
         // VTK 5.x: a offsets, then b connectivity entries.
@@ -425,23 +442,28 @@ TetMesh read_vtk(const std::string& text, const std::string& name) {
         for (uint64_t i = 0; i < a; ++i) {
           const Tok o = lx.next("an offset");
           const int64_t v = to_int(lx, o, "offset " + std::to_string(i));
-          if (v < 0 || uint64_t(v) > b || (i == 0 && v != 0) || (i > 0 && uint64_t(v) < offsets[i - 1]))
+          if (v < 0 || uint64_t(v) > b || (i == 0 && v != 0) ||
+              (i > 0 && uint64_t(v) < offsets[i - 1]))
             lx.fail(o.line, "offset " + std::to_string(i) + " (" + std::to_string(v) +
-                                ") must be non-decreasing from 0 to the connectivity size " + std::to_string(b));
+                                ") must be non-decreasing from 0 to the connectivity size " +
+                                std::to_string(b));
           offsets[i] = uint64_t(v);
         }
         if (offsets.back() != b)
           lx.fail(k.line, "the last offset (" + std::to_string(offsets.back()) +
                               ") is not the connectivity size " + std::to_string(b));
         const Tok c = lx.next("CONNECTIVITY");
-        if (!iequals(c.text, "CONNECTIVITY")) lx.fail(c.line, "expected CONNECTIVITY, found " + quoted(c.text));
+        if (!iequals(c.text, "CONNECTIVITY"))
+          lx.fail(c.line, "expected CONNECTIVITY, found " + quoted(c.text));
         lx.next("the connectivity type");
         connectivity.resize(b);
         for (uint64_t i = 0; i < b; ++i)
           connectivity[i] = next_index(lx, What("point", "connectivity entry", i), 0, nv);
       } else {
         // Legacy: per cell, its point count then its points; b numbers in all.
-        if (a > b) lx.fail(k.line, "the cell list size " + std::to_string(b) + " is less than the number of cells");
+        if (a > b)
+          lx.fail(k.line,
+                  "the cell list size " + std::to_string(b) + " is less than the number of cells");
         offsets.resize(a + 1);
         connectivity.reserve(b - a);
         uint64_t used = 0;
@@ -459,8 +481,8 @@ TetMesh read_vtk(const std::string& text, const std::string& name) {
         }
         offsets[a] = connectivity.size();
         if (used != b)
-          lx.fail(k.line, "the cell list size " + std::to_string(b) + " does not match the cells (" +
-                              std::to_string(used) + " numbers)");
+          lx.fail(k.line, "the cell list size " + std::to_string(b) +
+                              " does not match the cells (" + std::to_string(used) + " numbers)");
       }
     } else if (iequals(k.text, "CELL_TYPES")) {
       if (!cells) lx.fail(k.line, "CELL_TYPES before CELLS");
@@ -478,12 +500,13 @@ TetMesh read_vtk(const std::string& text, const std::string& name) {
         if (type != 10) continue;  // not a tetrahedron: skipped
         const uint64_t np = offsets[i + 1] - offsets[i];
         if (np != 4)
-          lx.fail(c.line, "cell " + std::to_string(i) + " is a tetrahedron (type 10) with " + std::to_string(np) +
-                              " points");
+          lx.fail(c.line, "cell " + std::to_string(i) + " is a tetrahedron (type 10) with " +
+                              std::to_string(np) + " points");
         for (uint64_t j = 0; j < 4; ++j) m.tets.push_back(connectivity[offsets[i] + j]);
       }
     } else {
-      lx.fail(k.line, "unexpected " + quoted(k.text) + " (expected POINTS, CELLS, CELL_TYPES or data)");
+      lx.fail(k.line,
+              "unexpected " + quoted(k.text) + " (expected POINTS, CELLS, CELL_TYPES or data)");
     }
   }
   if (!points) lx.fail_eof("POINTS");
@@ -512,17 +535,20 @@ struct GmshNodes {
 };
 
 // The next line's tokens, of exactly n (or at least n if at_least) tokens.
-void gmsh_line(Lexer& lx, std::vector<Tok>& l, size_t n, std::string_view what, bool at_least = false) {
+void gmsh_line(Lexer& lx, std::vector<Tok>& l, size_t n, std::string_view what,
+               bool at_least = false) {
   if (!lx.next_line(l)) lx.fail_eof(std::string(what));
   if (l.size() < n || (!at_least && l.size() != n))
     lx.fail(l[0].line, "expected " + std::string(at_least ? "at least " : "") + std::to_string(n) +
-                           " numbers for " + std::string(what) + ", found " + std::to_string(l.size()));
+                           " numbers for " + std::string(what) + ", found " +
+                           std::to_string(l.size()));
 }
 
 void expect_end(Lexer& lx, std::vector<Tok>& l, const char* section) {
   const std::string end = std::string("$End") + section;
   if (!lx.next_line(l)) lx.fail_eof(end);
-  if (l.size() != 1 || l[0].text != end) lx.fail(l[0].line, "expected " + end + ", found " + quoted(l[0].text));
+  if (l.size() != 1 || l[0].text != end)
+    lx.fail(l[0].line, "expected " + end + ", found " + quoted(l[0].text));
 }
 
 TetMesh read_gmsh(const std::string& text, const std::string& name) {
@@ -605,12 +631,16 @@ TetMesh read_gmsh(const std::string& text, const std::string& name) {
         for (uint64_t b = 0; b < blocks; ++b) {
           gmsh_line(lx, l, 4, "a node block header (entity dim, entity tag, parametric, count)");
           const int64_t dim = to_int(lx, l[0], "entity dimension");
-          if (dim < 0 || dim > 3) lx.fail(l[0].line, "entity dimension " + std::to_string(dim) + " (0 to 3)");
+          if (dim < 0 || dim > 3)
+            lx.fail(l[0].line, "entity dimension " + std::to_string(dim) + " (0 to 3)");
           const int64_t param = to_int(lx, l[2], "parametric flag");
-          if (param != 0 && param != 1) lx.fail(l[2].line, "parametric flag " + std::to_string(param) + " (0 or 1)");
+          if (param != 0 && param != 1)
+            lx.fail(l[2].line, "parametric flag " + std::to_string(param) + " (0 or 1)");
           const uint64_t n = to_count(lx, l[3], "number of nodes in the block", 8);
           const size_t first = m.num_vertices();
-          if (first + n > total) lx.fail(l[3].line, "the node blocks hold more nodes than the " + std::to_string(total) + " announced");
+          if (first + n > total)
+            lx.fail(l[3].line, "the node blocks hold more nodes than the " + std::to_string(total) +
+                                   " announced");
           for (uint64_t i = 0; i < n; ++i) {
             gmsh_line(lx, l, 1, "a node tag");
             nodes.add(lx, l[0], uint32_t(first + i));
@@ -624,8 +654,8 @@ TetMesh read_gmsh(const std::string& text, const std::string& name) {
           }
         }
         if (m.num_vertices() != total)
-          lx.fail(total_tok.line, "the node blocks hold " + std::to_string(m.num_vertices()) + " nodes, not " +
-                                      std::to_string(total));
+          lx.fail(total_tok.line, "the node blocks hold " + std::to_string(m.num_vertices()) +
+                                      " nodes, not " + std::to_string(total));
       }
       expect_end(lx, l, "Nodes");
     } else if (section == "Elements") {
@@ -636,41 +666,51 @@ TetMesh read_gmsh(const std::string& text, const std::string& name) {
       auto add = [&](int64_t type, size_t first, int ref) {
         const size_t want = type == 4 ? 4 : 3;
         if (l.size() - first != want)
-          lx.fail(l[0].line, "element " + std::string(l[0].text) + " of type " + std::to_string(type) + " has " +
-                                 std::to_string(l.size() - first) + " nodes, not " + std::to_string(want));
+          lx.fail(l[0].line, "element " + std::string(l[0].text) + " of type " +
+                                 std::to_string(type) + " has " + std::to_string(l.size() - first) +
+                                 " nodes, not " + std::to_string(want));
         std::vector<uint32_t>& out = type == 4 ? m.tets : m.triangles;
-        for (size_t c = 0; c < want; ++c) out.push_back(nodes.find(lx, l[first + c], What("node", "element", l[0].text)));
+        for (size_t c = 0; c < want; ++c)
+          out.push_back(nodes.find(lx, l[first + c], What("node", "element", l[0].text)));
         (type == 4 ? m.tet_refs : m.triangle_refs).push_back(ref);
       };
       if (v2) {
         gmsh_line(lx, l, 1, "the number of elements");
-        const uint64_t n = to_count(lx, l[0], "number of elements", 8, std::numeric_limits<uint64_t>::max());
+        const uint64_t n =
+            to_count(lx, l[0], "number of elements", 8, std::numeric_limits<uint64_t>::max());
         for (uint64_t i = 0; i < n; ++i) {
           gmsh_line(lx, l, 3, "an element (tag, type, tag count, tags, nodes)", true);
           to_int(lx, l[0], "element tag");
           const int64_t type = to_int(lx, l[1], What("type", "element", l[0].text));
-          const uint64_t ntags = to_count(lx, l[2], What("number of tags", "element", l[0].text), 1);
+          const uint64_t ntags =
+              to_count(lx, l[2], What("number of tags", "element", l[0].text), 1);
           if (ntags > l.size() - 3)
-            lx.fail(l[2].line, "element " + std::string(l[0].text) + " lists fewer tags than " + std::to_string(ntags));
+            lx.fail(l[2].line, "element " + std::string(l[0].text) + " lists fewer tags than " +
+                                   std::to_string(ntags));
           if (type != 4 && type != 2) continue;  // other element types are skipped
-          const int ref = ntags > 0 ? to_ref(lx, l[3], What("physical tag", "element", l[0].text)) : 0;
+          const int ref =
+              ntags > 0 ? to_ref(lx, l[3], What("physical tag", "element", l[0].text)) : 0;
           add(type, 3 + ntags, ref);
         }
       } else {
         gmsh_line(lx, l, 4, "the element counts (blocks, elements, min tag, max tag)");
         const uint64_t blocks = to_count(lx, l[0], "number of element blocks", 8);
         const Tok total_tok = l[1];
-        const uint64_t total = to_count(lx, l[1], "number of elements", 4, std::numeric_limits<uint64_t>::max());
+        const uint64_t total =
+            to_count(lx, l[1], "number of elements", 4, std::numeric_limits<uint64_t>::max());
         uint64_t seen = 0;
         for (uint64_t b = 0; b < blocks; ++b) {
           gmsh_line(lx, l, 4, "an element block header (entity dim, entity tag, type, count)");
           const int64_t dim = to_int(lx, l[0], "entity dimension");
-          if (dim < 0 || dim > 3) lx.fail(l[0].line, "entity dimension " + std::to_string(dim) + " (0 to 3)");
+          if (dim < 0 || dim > 3)
+            lx.fail(l[0].line, "entity dimension " + std::to_string(dim) + " (0 to 3)");
           const int64_t tag = to_int(lx, l[1], "entity tag");
           const int64_t type = to_int(lx, l[2], "element type");
           const uint64_t n = to_count(lx, l[3], "number of elements in the block", 4);
           seen += n;
-          if (seen > total) lx.fail(l[3].line, "the element blocks hold more elements than the " + std::to_string(total) + " announced");
+          if (seen > total)
+            lx.fail(l[3].line, "the element blocks hold more elements than the " +
+                                   std::to_string(total) + " announced");
           const auto it = physical[dim].find(uint64_t(tag));
           const int ref = it == physical[dim].end() ? 0 : it->second;
           for (uint64_t i = 0; i < n; ++i) {
@@ -680,15 +720,17 @@ TetMesh read_gmsh(const std::string& text, const std::string& name) {
           }
         }
         if (seen != total)
-          lx.fail(total_tok.line, "the element blocks hold " + std::to_string(seen) + " elements, not " +
-                                      std::to_string(total));
+          lx.fail(total_tok.line, "the element blocks hold " + std::to_string(seen) +
+                                      " elements, not " + std::to_string(total));
       }
       expect_end(lx, l, "Elements");
     } else {
       // Another section ($PhysicalNames, $Periodic, $NodeData, ...): skipped.
       const std::string end = "$End" + section;
       for (;;) {
-        if (!lx.next_line(l)) lx.fail_eof(end + " (the end of the section opened on line " + std::to_string(head.line) + ")");
+        if (!lx.next_line(l))
+          lx.fail_eof(end + " (the end of the section opened on line " + std::to_string(head.line) +
+                      ")");
         if (l[0].text == end) break;
       }
     }
@@ -701,38 +743,48 @@ TetMesh read_gmsh(const std::string& text, const std::string& name) {
 // ---------------------------------------------------------------------------
 // TetGen .node / .ele / .face: line oriented, '#' comments.
 
-TetMesh read_tetgen(const std::string& node_text, const std::string& node_name, const std::string& ele_text,
-                    const std::string& ele_name, const std::string& face_text, const std::string& face_name) {
+TetMesh read_tetgen(const std::string& node_text, const std::string& node_name,
+                    const std::string& ele_text, const std::string& ele_name,
+                    const std::string& face_text, const std::string& face_name) {
   TetMesh m;
   std::vector<Tok> l;
   int64_t base = 0;
   {
     Lexer lx(node_text, node_name, '#');
-    if (!lx.next_line(l)) lx.fail_eof("the header (points, dimension, attributes, boundary markers)");
+    if (!lx.next_line(l))
+      lx.fail_eof("the header (points, dimension, attributes, boundary markers)");
     if (l.size() < 2 || l.size() > 4)
-      lx.fail(l[0].line, "expected the header \"points dimension [attributes [boundary markers]]\"");
+      lx.fail(l[0].line,
+              "expected the header \"points dimension [attributes [boundary markers]]\"");
     const uint64_t n = to_count(lx, l[0], "number of points", 8);
     const int64_t dim = to_int(lx, l[1], "dimension");
-    if (dim != 3) lx.fail(l[1].line, "dimension " + std::to_string(dim) + ": only 3D points can be read");
+    if (dim != 3)
+      lx.fail(l[1].line, "dimension " + std::to_string(dim) + ": only 3D points can be read");
     const uint64_t attrs = l.size() > 2 ? to_count(lx, l[2], "number of attributes", 1, 1000) : 0;
     const int64_t markers = l.size() > 3 ? to_int(lx, l[3], "boundary marker flag") : 0;
-    if (markers != 0 && markers != 1) lx.fail(l[3].line, "boundary marker flag " + std::to_string(markers) + " (0 or 1)");
+    if (markers != 0 && markers != 1)
+      lx.fail(l[3].line, "boundary marker flag " + std::to_string(markers) + " (0 or 1)");
     const size_t columns = 4 + attrs + size_t(markers);
     m.points.resize(3 * n);
     for (uint64_t i = 0; i < n; ++i) {
-      if (!lx.next_line(l)) lx.fail_eof("point " + std::to_string(i + 1) + " of " + std::to_string(n));
+      if (!lx.next_line(l))
+        lx.fail_eof("point " + std::to_string(i + 1) + " of " + std::to_string(n));
       if (l.size() != columns)
-        lx.fail(l[0].line, "expected " + std::to_string(columns) + " numbers for a point, found " + std::to_string(l.size()));
+        lx.fail(l[0].line, "expected " + std::to_string(columns) + " numbers for a point, found " +
+                               std::to_string(l.size()));
       const int64_t index = to_int(lx, l[0], "point index");
       if (i == 0) {
-        if (index != 0 && index != 1) lx.fail(l[0].line, "the first point index is " + std::to_string(index) + " (0 or 1)");
+        if (index != 0 && index != 1)
+          lx.fail(l[0].line, "the first point index is " + std::to_string(index) + " (0 or 1)");
         base = index;
       } else if (index != base + int64_t(i)) {
-        lx.fail(l[0].line, "point index " + std::to_string(index) + ", expected " + std::to_string(base + int64_t(i)));
+        lx.fail(l[0].line, "point index " + std::to_string(index) + ", expected " +
+                               std::to_string(base + int64_t(i)));
       }
       for (int c = 0; c < 3; ++c)
         m.points[3 * i + c] = to_real(lx, l[1 + c], What(kAxis[c], "point", l[0].text));
-      for (size_t c = 4; c < columns; ++c) to_real(lx, l[c], "attribute of point " + std::to_string(index));
+      for (size_t c = 4; c < columns; ++c)
+        to_real(lx, l[c], "attribute of point " + std::to_string(index));
     }
   }
   const size_t nv = m.num_vertices();
@@ -743,26 +795,30 @@ TetMesh read_tetgen(const std::string& node_text, const std::string& node_name, 
       lx.fail(l[0].line, "expected the header \"tetrahedra nodes-per-tetrahedron [attributes]\"");
     const uint64_t n = to_count(lx, l[0], "number of tetrahedra", 10);
     const int64_t per = to_int(lx, l[1], "nodes per tetrahedron");
-    if (per != 4 && per != 10) lx.fail(l[1].line, std::to_string(per) + " nodes per tetrahedron (4 or 10)");
+    if (per != 4 && per != 10)
+      lx.fail(l[1].line, std::to_string(per) + " nodes per tetrahedron (4 or 10)");
     const uint64_t attrs = l.size() > 2 ? to_count(lx, l[2], "number of attributes", 1, 1000) : 0;
     const size_t columns = 1 + size_t(per) + attrs;
     m.tets.resize(4 * n);
     if (attrs) m.tet_refs.resize(n);
     for (uint64_t i = 0; i < n; ++i) {
-      if (!lx.next_line(l)) lx.fail_eof("tetrahedron " + std::to_string(i + 1) + " of " + std::to_string(n));
+      if (!lx.next_line(l))
+        lx.fail_eof("tetrahedron " + std::to_string(i + 1) + " of " + std::to_string(n));
       if (l.size() < columns)
-        lx.fail(l[0].line, "expected " + std::to_string(columns) + " numbers for a tetrahedron, found " + std::to_string(l.size()));
+        lx.fail(l[0].line, "expected " + std::to_string(columns) +
+                               " numbers for a tetrahedron, found " + std::to_string(l.size()));
       to_int(lx, l[0], "tetrahedron index");
       for (int c = 0; c < per; ++c) {
-        const uint32_t v = to_index(lx, l[1 + c], What("vertex", "tetrahedron", l[0].text), base, nv);
+        const uint32_t v =
+            to_index(lx, l[1 + c], What("vertex", "tetrahedron", l[0].text), base, nv);
         if (c < 4) m.tets[4 * i + c] = v;  // the corners; the rest are edge midpoints
       }
       if (attrs) {
         const Tok& a = l[1 + size_t(per)];
         const double r = to_real(lx, a, What("region attribute", "tetrahedron", l[0].text));
         if (r != std::floor(r) || std::fabs(r) > double(std::numeric_limits<int>::max()))
-          lx.fail(a.line, "the region attribute of tetrahedron " + std::string(l[0].text) + " is not an integer (" +
-                              quoted(a.text) + ")");
+          lx.fail(a.line, "the region attribute of tetrahedron " + std::string(l[0].text) +
+                              " is not an integer (" + quoted(a.text) + ")");
         m.tet_refs[i] = int(r);
       }
     }
@@ -770,21 +826,27 @@ TetMesh read_tetgen(const std::string& node_text, const std::string& node_name, 
   if (!face_text.empty()) {
     Lexer lx(face_text, face_name, '#');
     if (lx.next_line(l)) {
-      if (l.size() < 1 || l.size() > 2) lx.fail(l[0].line, "expected the header \"faces [boundary markers]\"");
+      if (l.size() < 1 || l.size() > 2)
+        lx.fail(l[0].line, "expected the header \"faces [boundary markers]\"");
       const uint64_t n = to_count(lx, l[0], "number of faces", 8);
       const int64_t markers = l.size() > 1 ? to_int(lx, l[1], "boundary marker flag") : 0;
-      if (markers != 0 && markers != 1) lx.fail(l[1].line, "boundary marker flag " + std::to_string(markers) + " (0 or 1)");
+      if (markers != 0 && markers != 1)
+        lx.fail(l[1].line, "boundary marker flag " + std::to_string(markers) + " (0 or 1)");
       const size_t columns = 4 + size_t(markers);
       m.triangles.resize(3 * n);
       if (markers) m.triangle_refs.resize(n);
       for (uint64_t i = 0; i < n; ++i) {
-        if (!lx.next_line(l)) lx.fail_eof("face " + std::to_string(i + 1) + " of " + std::to_string(n));
+        if (!lx.next_line(l))
+          lx.fail_eof("face " + std::to_string(i + 1) + " of " + std::to_string(n));
         if (l.size() < columns)
-          lx.fail(l[0].line, "expected " + std::to_string(columns) + " numbers for a face, found " + std::to_string(l.size()));
+          lx.fail(l[0].line, "expected " + std::to_string(columns) + " numbers for a face, found " +
+                                 std::to_string(l.size()));
         to_int(lx, l[0], "face index");
         for (int c = 0; c < 3; ++c)
-          m.triangles[3 * i + c] = to_index(lx, l[1 + c], What("vertex", "face", l[0].text), base, nv);
-        if (markers) m.triangle_refs[i] = to_ref(lx, l[4], What("boundary marker", "face", l[0].text));
+          m.triangles[3 * i + c] =
+              to_index(lx, l[1 + c], What("vertex", "face", l[0].text), base, nv);
+        if (markers)
+          m.triangle_refs[i] = to_ref(lx, l[4], What("boundary marker", "face", l[0].text));
       }
     }
   }
@@ -830,25 +892,32 @@ MeshFormat mesh_format_from_path(const std::string& path) {
   if (ext == ".vtk") return MeshFormat::Vtk;
   if (ext == ".msh") return MeshFormat::Msh;
   if (ext == ".ele" || ext == ".node") return MeshFormat::TetGen;
-  throw Error(Error::Code::Usage, "unknown mesh format for " + path +
-                                      " (known extensions: .mesh, .vtk, .msh, .ele or .node for TetGen)");
+  throw Error(Error::Code::Usage,
+              "unknown mesh format for " + path +
+                  " (known extensions: .mesh, .vtk, .msh, .ele or .node for TetGen)");
 }
 
 TetMesh read_mesh_text(const std::string& text, const std::string& name, MeshFormat format) {
   using namespace io_read_mesh_detail;
   switch (format) {
-    case MeshFormat::Medit: return read_medit(text, name);
-    case MeshFormat::Vtk: return read_vtk(text, name);
-    case MeshFormat::Msh: return read_gmsh(text, name);
+    case MeshFormat::Medit:
+      return read_medit(text, name);
+    case MeshFormat::Vtk:
+      return read_vtk(text, name);
+    case MeshFormat::Msh:
+      return read_gmsh(text, name);
     case MeshFormat::TetGen:
-      throw Error(Error::Code::Usage, "read_mesh_text: TetGen meshes span several files (use read_tetgen_text)");
+      throw Error(Error::Code::Usage,
+                  "read_mesh_text: TetGen meshes span several files (use read_tetgen_text)");
   }
   throw Error(Error::Code::Internal, "read_mesh_text: unknown format");
 }
 
-TetMesh read_tetgen_text(const std::string& node_text, const std::string& node_name, const std::string& ele_text,
-                         const std::string& ele_name, const std::string& face_text, const std::string& face_name) {
-  return io_read_mesh_detail::read_tetgen(node_text, node_name, ele_text, ele_name, face_text, face_name);
+TetMesh read_tetgen_text(const std::string& node_text, const std::string& node_name,
+                         const std::string& ele_text, const std::string& ele_name,
+                         const std::string& face_text, const std::string& face_name) {
+  return io_read_mesh_detail::read_tetgen(node_text, node_name, ele_text, ele_name, face_text,
+                                          face_name);
 }
 
 TetMesh read_mesh(const std::string& path) {
@@ -859,7 +928,8 @@ TetMesh read_mesh(const std::string& path) {
   const std::string node = base + ".node", ele = base + ".ele", face = base + ".face";
   const std::string node_text = file_bytes(node), ele_text = file_bytes(ele);
   std::error_code ec;
-  const std::string face_text = std::filesystem::exists(face, ec) ? file_bytes(face) : std::string();
+  const std::string face_text =
+      std::filesystem::exists(face, ec) ? file_bytes(face) : std::string();
   return read_tetgen_text(node_text, node, ele_text, ele, face_text, face);
 }
 

@@ -63,7 +63,9 @@ class PointTree {
     size_t kdtree_get_point_count() const { return n; }
     double kdtree_get_pt(size_t i, size_t dim) const { return xyz[3 * i + dim]; }
     template <class Box>
-    bool kdtree_get_bbox(Box&) const { return false; }
+    bool kdtree_get_bbox(Box&) const {
+      return false;
+    }
   };
   using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>,
                                                     Cloud, 3, uint32_t>;

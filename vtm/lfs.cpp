@@ -33,7 +33,8 @@ using vec3::dot;
 // times |d0||d1||d2|: when the denominator is not 10^4 times above that,
 // the tet is flat up to rounding (e.g. four cocircular samples on a plane)
 // and its centre is noise, or inf/NaN when exactly flat.
-bool reliable_circumcenter(const double* a, const double* b, const double* c, const double* d, double out[3]) {
+bool reliable_circumcenter(const double* a, const double* b, const double* c, const double* d,
+                           double out[3]) {
   const double d0[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const double d1[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
   const double d2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
@@ -67,10 +68,13 @@ struct PoleCloud {
   size_t kdtree_get_point_count() const { return n; }
   double kdtree_get_pt(uint32_t i, size_t d) const { return xyz[3 * size_t(i) + d]; }
   template <class Box>
-  bool kdtree_get_bbox(Box&) const { return false; }
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
 };
-using PoleTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PoleCloud>, PoleCloud, 3,
-                                                     uint32_t>;
+using PoleTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PoleCloud>, PoleCloud,
+                                        3, uint32_t>;
 
 }  // namespace lfs_detail
 
@@ -109,13 +113,16 @@ std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double
       uint32_t f[3], k = 0;
       for (int i = 0; i < 4; ++i)
         if (i != inf) f[k++] = v[i];
-      const double u[3] = {P(f[1])[0] - P(f[0])[0], P(f[1])[1] - P(f[0])[1], P(f[1])[2] - P(f[0])[2]};
-      const double w[3] = {P(f[2])[0] - P(f[0])[0], P(f[2])[1] - P(f[0])[1], P(f[2])[2] - P(f[0])[2]};
+      const double u[3] = {P(f[1])[0] - P(f[0])[0], P(f[1])[1] - P(f[0])[1],
+                           P(f[1])[2] - P(f[0])[2]};
+      const double w[3] = {P(f[2])[0] - P(f[0])[0], P(f[2])[1] - P(f[0])[1],
+                           P(f[2])[2] - P(f[0])[2]};
       double n[3];
       cross(u, w, n);
       const uint32_t ref = dt.tet_neighbor_ref(t, inf);
       const uint32_t behind = dt.tet_vertex(ref >> 2, int(ref & 3));
-      const double back[3] = {P(behind)[0] - P(f[0])[0], P(behind)[1] - P(f[0])[1], P(behind)[2] - P(f[0])[2]};
+      const double back[3] = {P(behind)[0] - P(f[0])[0], P(behind)[1] - P(f[0])[1],
+                              P(behind)[2] - P(f[0])[2]};
       const double sign = dot(n, back) > 0 ? -1.0 : 1.0;
       for (uint32_t x : f) {
         on_hull[x] = 1;
@@ -144,7 +151,8 @@ std::vector<double> compute_poles(const vtm_delaunay::Delaunay& dt, const double
           std::copy(m, m + 3, n);
         }
       }
-      const double out[3] = {P(v[0])[0] - centroid[0], P(v[0])[1] - centroid[1], P(v[0])[2] - centroid[2]};
+      const double out[3] = {P(v[0])[0] - centroid[0], P(v[0])[1] - centroid[1],
+                             P(v[0])[2] - centroid[2]};
       const double sign = dot(n, out) < 0 ? -1.0 : 1.0;
       for (uint32_t x : v) {
         on_hull[x] = 1;
@@ -237,9 +245,10 @@ double LocalFeatureSize::operator()(const double p[3]) const {
 
 void LocalFeatureSize::evaluate(const double* xyz, size_t n, double* out, int threads) const {
   // Independent queries, each writing its own output.
-  parallel_for(n, threads > 0 ? unsigned(threads) : engine_threads(), 4096, [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) out[i] = (*this)(xyz + 3 * i);
-  });
+  parallel_for(n, threads > 0 ? unsigned(threads) : engine_threads(), 4096,
+               [&](size_t begin, size_t end) {
+                 for (size_t i = begin; i < end; ++i) out[i] = (*this)(xyz + 3 * i);
+               });
 }
 
 namespace lfs_detail {
@@ -265,8 +274,8 @@ double jitter(uint64_t salt, uint64_t e, uint64_t i) {
   return double(z >> 11) * 0x1.0p-53 * 0.5 - 0.25;
 }
 
-void make_control_samples(const Surface& s, const EdgeAdjacency& adj, const std::vector<double>& spacing,
-                          ControlSamples& out) {
+void make_control_samples(const Surface& s, const EdgeAdjacency& adj,
+                          const std::vector<double>& spacing, ControlSamples& out) {
   const size_t ne = adj.num_edges(), nt = s.num_triangles();
   out.xyz.assign(s.points.begin(), s.points.end());
   auto P = [&](uint32_t v) { return &s.points[3 * size_t(v)]; };
@@ -302,9 +311,11 @@ void make_control_samples(const Surface& s, const EdgeAdjacency& adj, const std:
     for (int k = 0; k < 3; ++k) {
       const double* p = P(tv[(k + 1) % 3]);
       const double* q = P(tv[(k + 2) % 3]);
-      len2[k] = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]);
+      len2[k] = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) +
+                (q[2] - p[2]) * (q[2] - p[2]);
     }
-    const int ka = int(std::max_element(len2, len2 + 3) - len2);  // the corner opposite the longest edge
+    const int ka =
+        int(std::max_element(len2, len2 + 3) - len2);  // the corner opposite the longest edge
     const double* a = P(tv[ka]);
     const double* b = P(tv[(ka + 1) % 3]);
     const double* c = P(tv[(ka + 2) % 3]);
@@ -333,7 +344,6 @@ void make_control_samples(const Surface& s, const EdgeAdjacency& adj, const std:
   out.tri_begin[nt] = out.xyz.size() / 3;
 }
 
-
 // The medial sheets of the creases (see LocalFeatureSize::build): which
 // smooth patch each face is on, which patches share a vertex, and the
 // faces each control sample lies on.
@@ -356,7 +366,8 @@ class CreaseSheets {
         for (int k = 0; k < 3; ++k) {
           const uint32_t e = adj.face_edges[3 * size_t(f) + size_t(k)];
           if (!adj.manifold[e] || is_crease[e]) continue;
-          const uint32_t g = adj.edge_faces[2 * e] == f ? adj.edge_faces[2 * e + 1] : adj.edge_faces[2 * e];
+          const uint32_t g =
+              adj.edge_faces[2 * e] == f ? adj.edge_faces[2 * e + 1] : adj.edge_faces[2 * e];
           if (patch_[g] == kNone) {
             patch_[g] = patches;
             stack.push_back(g);
@@ -372,16 +383,19 @@ class CreaseSheets {
     vertex_faces_.resize(s.triangles.size());
     std::vector<uint32_t> fill(vertex_first_.begin(), vertex_first_.end() - 1);
     for (size_t f = 0; f < nt; ++f)
-      for (int k = 0; k < 3; ++k) vertex_faces_[fill[s.triangles[3 * f + size_t(k)]]++] = uint32_t(f);
+      for (int k = 0; k < 3; ++k)
+        vertex_faces_[fill[s.triangles[3 * f + size_t(k)]]++] = uint32_t(f);
     // Patches that share a vertex, as sorted keys (p << 32 | q, p < q).
     std::vector<uint32_t> around;
     for (size_t v = 0; v < nv; ++v) {
       around.clear();
-      for (uint32_t i = vertex_first_[v]; i < vertex_first_[v + 1]; ++i) around.push_back(patch_[vertex_faces_[i]]);
+      for (uint32_t i = vertex_first_[v]; i < vertex_first_[v + 1]; ++i)
+        around.push_back(patch_[vertex_faces_[i]]);
       std::sort(around.begin(), around.end());
       around.erase(std::unique(around.begin(), around.end()), around.end());
       for (size_t i = 0; i < around.size(); ++i)
-        for (size_t j = i + 1; j < around.size(); ++j) touching_.push_back(uint64_t(around[i]) << 32 | around[j]);
+        for (size_t j = i + 1; j < around.size(); ++j)
+          touching_.push_back(uint64_t(around[i]) << 32 | around[j]);
     }
     std::sort(touching_.begin(), touching_.end());
     touching_.erase(std::unique(touching_.begin(), touching_.end()), touching_.end());
@@ -409,7 +423,9 @@ class CreaseSheets {
         if (p == q) continue;
         const uint64_t key = p < q ? uint64_t(p) << 32 | q : uint64_t(q) << 32 | p;
         if (!std::binary_search(touching_.begin(), touching_.end(), key)) return true;
-        if (dot(&unit_normal_[3 * size_t(faces[i])], &unit_normal_[3 * size_t(faces[j])]) <= kFacing) return true;
+        if (dot(&unit_normal_[3 * size_t(faces[i])], &unit_normal_[3 * size_t(faces[j])]) <=
+            kFacing)
+          return true;
       }
     return false;
   }
@@ -420,21 +436,27 @@ class CreaseSheets {
 
   // Appends the faces sample i lies on (a vertex's, an edge's two, or one
   // triangle) to out[count ..), at most `room` in all; the new count.
-  size_t faces_of(uint32_t i, const ControlSamples& cs, uint32_t* out, size_t count, size_t room) const {
+  size_t faces_of(uint32_t i, const ControlSamples& cs, uint32_t* out, size_t count,
+                  size_t room) const {
     const size_t nv = s_.num_vertices();
     if (i < nv) {
-      for (uint32_t k = vertex_first_[i]; k < vertex_first_[i + 1] && count < room; ++k) out[count++] = vertex_faces_[k];
+      for (uint32_t k = vertex_first_[i]; k < vertex_first_[i + 1] && count < room; ++k)
+        out[count++] = vertex_faces_[k];
       return count;
     }
     if (i < cs.edge_begin.back()) {
-      const size_t e = size_t(std::upper_bound(cs.edge_begin.begin(), cs.edge_begin.end(), size_t(i)) -
-                              cs.edge_begin.begin()) - 1;
+      const size_t e =
+          size_t(std::upper_bound(cs.edge_begin.begin(), cs.edge_begin.end(), size_t(i)) -
+                 cs.edge_begin.begin()) -
+          1;
       for (int k = 0; k < 2 && count < room; ++k)
-        if (adj_.edge_faces[2 * e + size_t(k)] != kNoFace) out[count++] = adj_.edge_faces[2 * e + size_t(k)];
+        if (adj_.edge_faces[2 * e + size_t(k)] != kNoFace)
+          out[count++] = adj_.edge_faces[2 * e + size_t(k)];
       return count;
     }
     const size_t f = size_t(std::upper_bound(cs.tri_begin.begin(), cs.tri_begin.end(), size_t(i)) -
-                            cs.tri_begin.begin()) - 1;
+                            cs.tri_begin.begin()) -
+                     1;
     if (count < room) out[count++] = uint32_t(f);
     return count;
   }
@@ -489,10 +511,12 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
   if (options.creases) {
     const std::vector<uint32_t>& c = *options.creases;
     for (size_t e = 0, i = 0; e < adj.num_edges() && 2 * i < c.size(); ++e) {
-      while (2 * i < c.size() && (c[2 * i] < adj.edges[2 * e] ||
-                                  (c[2 * i] == adj.edges[2 * e] && c[2 * i + 1] < adj.edges[2 * e + 1])))
+      while (2 * i < c.size() &&
+             (c[2 * i] < adj.edges[2 * e] ||
+              (c[2 * i] == adj.edges[2 * e] && c[2 * i + 1] < adj.edges[2 * e + 1])))
         ++i;
-      if (2 * i < c.size() && c[2 * i] == adj.edges[2 * e] && c[2 * i + 1] == adj.edges[2 * e + 1]) is_crease[e] = 1;
+      if (2 * i < c.size() && c[2 * i] == adj.edges[2 * e] && c[2 * i + 1] == adj.edges[2 * e + 1])
+        is_crease[e] = 1;
     }
   }
   std::vector<double> bend(nt, 0.0);
@@ -506,10 +530,12 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
     bend[f] = std::max(bend[f], angle);
     bend[g] = std::max(bend[g], angle);
   }
-  const double floor_spacing = options.max_samples > 0 ? std::sqrt(area / double(options.max_samples)) : 0.0;
+  const double floor_spacing =
+      options.max_samples > 0 ? std::sqrt(area / double(options.max_samples)) : 0.0;
 
   std::unique_ptr<CreaseSheets> sheets;
-  if (options.creases && !options.creases->empty()) sheets.reset(new CreaseSheets(s, adj, is_crease, normal));
+  if (options.creases && !options.creases->empty())
+    sheets.reset(new CreaseSheets(s, adj, is_crease, normal));
 
   std::vector<double> spacing(nt, kInf);
   ControlSamples cs;
@@ -539,9 +565,11 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
       for (int k = 0; k < 3; ++k) {
         values.push_back(sample_lfs_[s.triangles[3 * f + k]]);
         const uint32_t e = adj.face_edges[3 * f + k];
-        for (size_t i = cs.edge_begin[e]; i < cs.edge_begin[e + 1]; ++i) values.push_back(sample_lfs_[i]);
+        for (size_t i = cs.edge_begin[e]; i < cs.edge_begin[e + 1]; ++i)
+          values.push_back(sample_lfs_[i]);
       }
-      for (size_t i = cs.tri_begin[f]; i < cs.tri_begin[f + 1]; ++i) values.push_back(sample_lfs_[i]);
+      for (size_t i = cs.tri_begin[f]; i < cs.tri_begin[f + 1]; ++i)
+        values.push_back(sample_lfs_[i]);
       auto mid = values.begin() + values.size() / 2;
       std::nth_element(values.begin(), mid, values.end());
       const double h = std::max({options.kappa * *mid, 6 * bend[f] * *mid, floor_spacing});

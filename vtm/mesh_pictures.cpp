@@ -19,8 +19,8 @@ const Rgb kBlack{0, 0, 0};
 const Rgb kWhite{255, 255, 255};
 const Rgb kAxis{60, 60, 60};
 const Rgb kGrid{225, 225, 225};
-const Rgb kColourA{59, 111, 182};   // blue: the first report
-const Rgb kColourB{232, 134, 42};   // orange: the second report
+const Rgb kColourA{59, 111, 182};  // blue: the first report
+const Rgb kColourB{232, 134, 42};  // orange: the second report
 const Rgb kDihedralBar{96, 128, 160};
 const Rgb kEdge{26, 26, 26};
 
@@ -63,9 +63,9 @@ struct Series {
 struct Panel {
   double x, y, w, h;  // the plot area
   int bins;
-  double lo, hi;      // the x range
+  double lo, hi;        // the x range
   double major, minor;  // x tick steps
-  int decimals;       // of the x tick labels
+  int decimals;         // of the x tick labels
   std::string title, x_title, y_title;
   bool percent = false;
 };
@@ -108,7 +108,8 @@ void draw_panel(SvgWriter& svg, const Panel& P, const std::vector<Series>& serie
     const double v = k * step, y = Y(v);
     if (k) svg.line(P.x, y, P.x + P.w, y, SvgStyle::stroked(kGrid, 1));
     svg.line(P.x - 4, y, P.x, y, SvgStyle::stroked(kAxis, 1));
-    std::string label = P.percent ? fmt(step < 1 ? "%.1f" : "%.0f", v) : with_thousands(size_t(v + 0.5));
+    std::string label =
+        P.percent ? fmt(step < 1 ? "%.1f" : "%.0f", v) : with_thousands(size_t(v + 0.5));
     svg.text(P.x - 6, y + 3.5, label, 10, kAxis, "end");
   }
   // The bars: one rect per bin and series, side by side within the bin.
@@ -151,7 +152,8 @@ void draw_panel(SvgWriter& svg, const Panel& P, const std::vector<Series>& serie
   for (int k = 0; k <= major_n; ++k) {
     const double v = P.lo + k * P.major;
     svg.line(X(v), P.y + P.h, X(v), P.y + P.h + 6, SvgStyle::stroked(kAxis, 1));
-    svg.text(X(v), P.y + P.h + 18, P.decimals ? fmt("%.1f", v) : fmt("%.0f", v), 10, kAxis, "middle");
+    svg.text(X(v), P.y + P.h + 18, P.decimals ? fmt("%.1f", v) : fmt("%.0f", v), 10, kAxis,
+             "middle");
   }
   svg.text(P.x + 0.5 * P.w, P.y + P.h + 34, P.x_title, 11, kBlack, "middle");
   const std::string at = svg.number(P.x - 48) + " " + svg.number(P.y + 0.5 * P.h);
@@ -214,8 +216,10 @@ std::string histogram_document(const QualityReport& a, const QualityReport* b) {
   const double H = head + 2 * panel_h + 10;
   SvgWriter svg(W, H, 2);
   svg.rect(0, 0, W, H, SvgStyle::filled(kWhite));
-  const std::string name_a = display_name(a, "mesh"), name_b = two ? display_name(*b, "other mesh") : "";
-  svg.text(left, 24, two ? "Mesh quality: " + name_a + " vs " + name_b : "Mesh quality: " + name_a, 16);
+  const std::string name_a = display_name(a, "mesh"),
+                    name_b = two ? display_name(*b, "other mesh") : "";
+  svg.text(left, 24, two ? "Mesh quality: " + name_a + " vs " + name_b : "Mesh quality: " + name_a,
+           16);
   if (!two) {
     svg.text(left, 44, summary(a), 11, kAxis);
   } else {
@@ -236,12 +240,34 @@ std::string histogram_document(const QualityReport& a, const QualityReport* b) {
     svg.end_group();
   }
 
-  Panel rr{left, head + 28, plot_w, plot_h, QualityReport::kRadiusRatioBins, 0, 1, 0.1, 0.05, 1,
-           "Radius ratio (1 = regular tetrahedron)", "radius ratio  3 \xc3\x97 inradius / circumradius",
-           two ? "% of tets" : "tets", two};
-  Panel dh{left, head + panel_h + 28, plot_w, plot_h, QualityReport::kDihedralBins, 0, 180, 30, 10, 0,
-           "Dihedral angles (6 per tetrahedron; 70.5\xc2\xb0 in the regular one)", "dihedral angle (degrees)",
-           two ? "% of angles" : "angles", two};
+  Panel rr{left,
+           head + 28,
+           plot_w,
+           plot_h,
+           QualityReport::kRadiusRatioBins,
+           0,
+           1,
+           0.1,
+           0.05,
+           1,
+           "Radius ratio (1 = regular tetrahedron)",
+           "radius ratio  3 \xc3\x97 inradius / circumradius",
+           two ? "% of tets" : "tets",
+           two};
+  Panel dh{left,
+           head + panel_h + 28,
+           plot_w,
+           plot_h,
+           QualityReport::kDihedralBins,
+           0,
+           180,
+           30,
+           10,
+           0,
+           "Dihedral angles (6 per tetrahedron; 70.5\xc2\xb0 in the regular one)",
+           "dihedral angle (degrees)",
+           two ? "% of angles" : "angles",
+           two};
 
   std::vector<Series> rs, ds;
   const QualityReport* reports[2] = {&a, b};
@@ -324,13 +350,14 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
   double n[3] = {o.normal[0], o.normal[1], o.normal[2]};
   double w[3] = {o.view[0], o.view[1], o.view[2]};
   if (!std::isfinite(dot(n, n)) || !normalise(n))
-    throw Error(Error::Code::Usage, "cutaway: the plane normal " + vec_text(o.normal) +
-                                        " must be finite and non-zero");
+    throw Error(Error::Code::Usage,
+                "cutaway: the plane normal " + vec_text(o.normal) + " must be finite and non-zero");
   if (!std::isfinite(dot(w, w)) || !normalise(w))
-    throw Error(Error::Code::Usage, "cutaway: the view direction " + vec_text(o.view) +
-                                        " must be finite and non-zero");
+    throw Error(Error::Code::Usage,
+                "cutaway: the view direction " + vec_text(o.view) + " must be finite and non-zero");
   if (!std::isnan(o.offset) && !std::isfinite(o.offset))
-    throw Error(Error::Code::Usage, "cutaway: the plane offset must be finite (or NaN for the centre)");
+    throw Error(Error::Code::Usage,
+                "cutaway: the plane offset must be finite (or NaN for the centre)");
   if (o.width < 200 || o.height < 150 || o.width > 20000 || o.height > 20000)
     throw Error(Error::Code::Usage, "cutaway: the canvas " + std::to_string(o.width) + " x " +
                                         std::to_string(o.height) +
@@ -343,15 +370,16 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
   for (size_t i = 0; i < 4 * nt; ++i) {
     const uint32_t v = m.tets[i];
     if (v >= nv)
-      throw Error(Error::Code::BadInput, "cutaway: tet " + std::to_string(i / 4) + ": vertex index " +
-                                             std::to_string(v) + " out of range (" + std::to_string(nv) +
-                                             " vertices)");
+      throw Error(Error::Code::BadInput, "cutaway: tet " + std::to_string(i / 4) +
+                                             ": vertex index " + std::to_string(v) +
+                                             " out of range (" + std::to_string(nv) + " vertices)");
     if (!used[v]) {
       used[v] = 1;
       for (int k = 0; k < 3; ++k)
         if (!std::isfinite(P[3 * v + k]))
           throw Error(Error::Code::BadInput, "cutaway: vertex " + std::to_string(v) + " of tet " +
-                                                 std::to_string(i / 4) + " has a non-finite coordinate");
+                                                 std::to_string(i / 4) +
+                                                 " has a non-finite coordinate");
     }
   }
   // The plane: through the centre of the bounding box by default.
@@ -414,8 +442,8 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
   size_t boundary = 0;
   for (size_t i = 0; i < facets.size();) {
     size_t j = i + 1;
-    while (j < facets.size() && facets[j].v[0] == facets[i].v[0] && facets[j].v[1] == facets[i].v[1] &&
-           facets[j].v[2] == facets[i].v[2])
+    while (j < facets.size() && facets[j].v[0] == facets[i].v[0] &&
+           facets[j].v[1] == facets[i].v[1] && facets[j].v[2] == facets[i].v[2])
       ++j;
     if (j - i == 1) {
       ++boundary;
@@ -444,7 +472,8 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
         normalise(nf);
         const double lambert = std::max(0.0, dot(nf, light));
         const double shade = 0.62 + 0.38 * lambert;
-        const double rr = tet_radius_ratio(P + 3 * tv[0], P + 3 * tv[1], P + 3 * tv[2], P + 3 * tv[3]);
+        const double rr =
+            tet_radius_ratio(P + 3 * tv[0], P + 3 * tv[1], P + 3 * tv[2], P + 3 * tv[3]);
         const Rgb base = colour_map(rr);
         df.colour = {uint8_t(std::lround(base.r * shade)), uint8_t(std::lround(base.g * shade)),
                      uint8_t(std::lround(base.b * shade))};
@@ -473,7 +502,8 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
   const double span = std::max(x1 - x0, y1 - y0);
   double scale = 1;
   if (span > 0)
-    scale = std::min(area_w / std::max(x1 - x0, 1e-9 * span), area_h / std::max(y1 - y0, 1e-9 * span));
+    scale =
+        std::min(area_w / std::max(x1 - x0, 1e-9 * span), area_h / std::max(y1 - y0, 1e-9 * span));
   const double ox = margin + 0.5 * area_w - scale * 0.5 * (x0 + x1);
   const double oy = top + 0.5 * area_h - scale * 0.5 * (y0 + y1);
   // Edge width from the typical face size on screen.
@@ -489,15 +519,17 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
   SvgWriter svg(W, H, 2);
   svg.rect(0, 0, W, H, SvgStyle::filled(kWhite));
   char caption[256];
-  std::snprintf(caption, sizeof caption, "Cutaway: %s of %s tets kept (normal . x < %.4g), %s faces drawn",
+  std::snprintf(caption, sizeof caption,
+                "Cutaway: %s of %s tets kept (normal . x < %.4g), %s faces drawn",
                 with_thousands(kept).c_str(), with_thousands(nt).c_str(), offset,
                 with_thousands(faces.size()).c_str());
   svg.text(margin, 20, caption, 13);
-  svg.text(margin, 37, "plane normal " + vec_text(o.normal) + ", view " + vec_text(o.view) +
-                           "; faces coloured by the radius ratio of their tet",
+  svg.text(margin, 37,
+           "plane normal " + vec_text(o.normal) + ", view " + vec_text(o.view) +
+               "; faces coloured by the radius ratio of their tet",
            10, kAxis);
-  svg.begin_group("faces", "stroke=\"" + hex_colour(kEdge) + "\" stroke-width=\"" + svg.number(edge_w) +
-                               "\" stroke-linejoin=\"round\"");
+  svg.begin_group("faces", "stroke=\"" + hex_colour(kEdge) + "\" stroke-width=\"" +
+                               svg.number(edge_w) + "\" stroke-linejoin=\"round\"");
   for (const DrawnFace& f : faces) {
     double xy[6];
     for (int e = 0; e < 3; ++e) {
@@ -508,9 +540,10 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
   }
   svg.end_group();
   if (faces.empty())
-    svg.text(margin + 0.5 * area_w, top + 0.5 * area_h,
-             kept ? "no face of the kept tets faces the viewer" : "no tet on the kept side of the plane", 14,
-             kAxis, "middle");
+    svg.text(
+        margin + 0.5 * area_w, top + 0.5 * area_h,
+        kept ? "no face of the kept tets faces the viewer" : "no tet on the kept side of the plane",
+        14, kAxis, "middle");
   const double lx = W - legend_w + 20, ly = top + 20, lh = std::min(260.0, H - top - 60);
   svg.colour_scale(lx, ly, 18, lh, 50, "1", "0", "radius ratio");
   svg.text(lx + 22, ly + 0.5 * lh + 3.5, "0.5", 10);

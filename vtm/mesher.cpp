@@ -60,7 +60,8 @@ class Clock {
   std::chrono::steady_clock::time_point start_;
 };
 
-void report(const Options& o, const char* phase, int iteration = 0, double move = 0, int total = 0) {
+void report(const Options& o, const char* phase, int iteration = 0, double move = 0,
+            int total = 0) {
   if (!o.progress) return;
   Progress p;
   p.phase = phase;
@@ -80,7 +81,8 @@ void check_options(const Options& o) {
   if (o.iterations < 0) throw Error(Error::Code::Usage, "the iteration count must be >= 0");
   if (!(o.selective_move >= 0) || !std::isfinite(o.selective_move))
     throw Error(Error::Code::Usage, "the selective move threshold must be a finite number >= 0");
-  if (o.teleport_every < 0) throw Error(Error::Code::Usage, "the teleportation period must be >= 0");
+  if (o.teleport_every < 0)
+    throw Error(Error::Code::Usage, "the teleportation period must be >= 0");
   if (!(o.over_relaxation > 0 && o.over_relaxation < 2))
     throw Error(Error::Code::Usage, "the over-relaxation factor must be in (0, 2)");
   if (!(o.capture_area >= 0) || !std::isfinite(o.capture_area))
@@ -93,16 +95,20 @@ void check_options(const Options& o) {
 // moves freely (unless the optimiser made it a crease or corner vertex);
 // on it, a surface vertex slides on the surface and any other stays. With
 // no kinds (no iteration ran) every boundary vertex stays.
-std::vector<VertexFreedom> improvement_freedom(const TetMesh& mesh, const std::vector<uint32_t>& source,
+std::vector<VertexFreedom> improvement_freedom(const TetMesh& mesh,
+                                               const std::vector<uint32_t>& source,
                                                const std::vector<uint8_t>& kinds) {
   std::vector<uint8_t> on_boundary(mesh.num_vertices(), 0);
   for (uint32_t v : mesh.triangles) on_boundary[v] = 1;
   std::vector<VertexFreedom> freedom(mesh.num_vertices(), VertexFreedom::fixed);
   for (size_t v = 0; v < freedom.size(); ++v) {
-    const uint8_t kind = kinds.empty() ? uint8_t(on_boundary[v] ? kCornerVertex : kInteriorVertex) : kinds[source[v]];
+    const uint8_t kind = kinds.empty() ? uint8_t(on_boundary[v] ? kCornerVertex : kInteriorVertex)
+                                       : kinds[source[v]];
     if (kind == kCreaseVertex || kind == kCornerVertex) continue;
-    if (!on_boundary[v]) freedom[v] = VertexFreedom::free;
-    else if (kind == kSurfaceVertex) freedom[v] = VertexFreedom::on_surface;
+    if (!on_boundary[v])
+      freedom[v] = VertexFreedom::free;
+    else if (kind == kSurfaceVertex)
+      freedom[v] = VertexFreedom::on_surface;
   }
   return freedom;
 }
@@ -126,18 +132,21 @@ std::vector<std::string> result_warnings(const TetMesh& mesh, const SurfaceRepor
   const bool volume_off = std::fabs(error) > kVolumeTolerance;
   const bool pieces_off = pieces != input.components;
   if (!volume_off && !pieces_off) return out;
-  const double wanted = edge_scale > 0.5 ? double(n) * std::pow(2 * edge_scale, 3.0) : 8.0 * double(n);
-  const std::string budget =
-      "parts of the domain are thinner than the tets; about " + std::to_string(size_t(std::ceil(wanted / 1000)) * 1000) +
-      " vertices would resolve them";
+  const double wanted =
+      edge_scale > 0.5 ? double(n) * std::pow(2 * edge_scale, 3.0) : 8.0 * double(n);
+  const std::string budget = "parts of the domain are thinner than the tets; about " +
+                             std::to_string(size_t(std::ceil(wanted / 1000)) * 1000) +
+                             " vertices would resolve them";
   char text[160];
   if (volume_off) {
-    std::snprintf(text, sizeof text, "the mesh's volume is %.1f%% %s the input's: ", 100 * std::fabs(error),
+    std::snprintf(text, sizeof text,
+                  "the mesh's volume is %.1f%% %s the input's: ", 100 * std::fabs(error),
                   error < 0 ? "below" : "above");
     out.push_back(text + budget);
   }
   if (pieces_off) {
-    std::snprintf(text, sizeof text, "the mesh has %zu connected pieces for the input's %zu: ", pieces,
+    std::snprintf(text, sizeof text,
+                  "the mesh has %zu connected pieces for the input's %zu: ", pieces,
                   input.components);
     out.push_back(text + budget);
   }
@@ -206,9 +215,9 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
 
 SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, MeshInfo& info) {
   using namespace mesher_detail;
-  const GridSpec grid = make_grid(d.report.lo, d.report.hi,
-                                  std::max(kGridMinNodes, kGridNodesPerVertex * budget),
-                                  std::max(options.max_grid_nodes, size_t(4 * 4 * 4)));
+  const GridSpec grid =
+      make_grid(d.report.lo, d.report.hi, std::max(kGridMinNodes, kGridNodesPerVertex * budget),
+                std::max(options.max_grid_nodes, size_t(4 * 4 * 4)));
   std::vector<uint8_t> flags = inside_flags(grid, d.tree);
   for (int k = 0; k < 3; ++k) info.grid[k] = grid.n[k];
   if (!options.sizing && options.gradation == 0) {
@@ -217,7 +226,8 @@ SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, 
     SizingGrid field;
     field.grid = grid;
     field.inside = std::move(flags);
-    field.mu.assign(grid.num_nodes(), l.empty() ? 1.0f : float(*std::min_element(l.begin(), l.end())));
+    field.mu.assign(grid.num_nodes(),
+                    l.empty() ? 1.0f : float(*std::min_element(l.begin(), l.end())));
     return field;
   }
   if (!options.sizing) {
@@ -253,7 +263,8 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   // features and local feature size.
   report(options, "surface");
   // A uniform field (K = 0) is a constant whatever the lfs: skip it.
-  const Domain domain = prepare_domain(input, options, info, options.sizing || options.gradation > 0);
+  const Domain domain =
+      prepare_domain(input, options, info, options.sizing || options.gradation > 0);
   const AabbTree& tree = domain.tree;
   const Surface& surface = domain.surface;
   const Features& features = domain.features;
@@ -264,8 +275,9 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   const size_t budget_guess = options.edge_length > 0 ? size_t(1) << 16 : options.vertices;
   const SizingGrid field = build_sizing(domain, options, budget_guess, info);
   const GridSpec& grid = field.grid;
-  const SizingFunction mu = options.sizing ? SizingFunction(options.sizing)
-                                           : SizingFunction([&field](const double* p) { return field.eval(p); });
+  const SizingFunction mu =
+      options.sizing ? SizingFunction(options.sizing)
+                     : SizingFunction([&field](const double* p) { return field.eval(p); });
   clock.lap("sizing");
 
   // The vertex count: the budget, or what the edge length asks for.
@@ -281,7 +293,8 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
       }
     const double scale = options.edge_length / mu_min;  // edge length = scale * mu
     const double want = kVerticesPerCubicEdge * mass / (scale * scale * scale);
-    if (!(want < 5e8)) throw Error(Error::Code::Usage, "the edge length asks for too many vertices");
+    if (!(want < 5e8))
+      throw Error(Error::Code::Usage, "the edge length asks for too many vertices");
     n = std::max<size_t>(4, size_t(std::llround(want)));
   }
 
@@ -293,20 +306,24 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
                       (options.refinement == Options::Refinement::automatic &&
                        (features.num_edges() > 0 || !features.corners.empty()));
   info.refinement = refine;
-  if (refine && n >= options.refinement_min_vertices && options.refinement_growth > 0 && options.iterations > 0)
-    while (double(stages.back()) / (1 + options.refinement_growth) >= double(options.refinement_min_vertices) / 2 &&
+  if (refine && n >= options.refinement_min_vertices && options.refinement_growth > 0 &&
+      options.iterations > 0)
+    while (double(stages.back()) / (1 + options.refinement_growth) >=
+               double(options.refinement_min_vertices) / 2 &&
            stages.size() < 12)
-      stages.push_back(size_t(std::llround(double(stages.back()) / (1 + options.refinement_growth))));
+      stages.push_back(
+          size_t(std::llround(double(stages.back()) / (1 + options.refinement_growth))));
   std::reverse(stages.begin(), stages.end());
-  std::vector<double> points = initial_sampling(field, stages.front(), options.seed,
-                                                [&tree](const double* p) { return inside(tree, p); });
+  std::vector<double> points = initial_sampling(
+      field, stages.front(), options.seed, [&tree](const double* p) { return inside(tree, p); });
   // The budget's edge length in units of mu: n = sqrt(2) * mass / scale^3.
   double edge_scale = 0;
   {
     double mass = 0;
     const double dv = grid.h * grid.h * grid.h;
     for (size_t node = 0; node < grid.num_nodes(); ++node)
-      if (field.inside[node]) mass += dv / (double(field.mu[node]) * field.mu[node] * field.mu[node]);
+      if (field.inside[node])
+        mass += dv / (double(field.mu[node]) * field.mu[node] * field.mu[node]);
     edge_scale = std::cbrt(kVerticesPerCubicEdge * mass / double(n));
   }
   // Per triangle its unit normal and, from its area, the boundary vertices
@@ -318,16 +335,19 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     const double* a = &surface.points[3 * size_t(surface.triangles[3 * t])];
     const double* b = &surface.points[3 * size_t(surface.triangles[3 * t + 1])];
     const double* c = &surface.points[3 * size_t(surface.triangles[3 * t + 2])];
-    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                 w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
     double nrm[3];
     vec3::cross(u, w, nrm);
     const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
     for (int k = 0; k < 3; ++k) normals[3 * t + size_t(k)] = len > 0 ? float(nrm[k] / len) : 0.0f;
-    const double g[3] = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
+    const double g[3] = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3,
+                         (a[2] + b[2] + c[2]) / 3};
     const double edge = edge_scale * mu(g);
     if (edge > 0) boundary_vertices += 0.5 * len / (0.8660254037844386 * edge * edge);
   }
-  const QuadratureCounts counts = default_quadrature_counts(surface, features, n, boundary_vertices);
+  const QuadratureCounts counts =
+      default_quadrature_counts(surface, features, n, boundary_vertices);
   const Quadrature quadrature = make_quadrature(surface, features, counts, options.seed);
   info.surface_samples = quadrature.surface.size();
   info.crease_samples = quadrature.crease.size();
@@ -337,7 +357,8 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
       for (int k = 0; k < 3; ++k)
         crease_segments[6 * e + 3 * size_t(end) + size_t(k)] =
             surface.points[3 * size_t(features.edges[2 * e + size_t(end)]) + size_t(k)];
-  const OdtBoundary boundary = make_odt_boundary(quadrature, mu, tree, std::move(crease_segments), normals);
+  const OdtBoundary boundary =
+      make_odt_boundary(quadrature, mu, tree, std::move(crease_segments), normals);
   clock.lap("sampling");
 
   // §3.5: the minimisation.
@@ -363,7 +384,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   };
   vtm_delaunay::Delaunay dt;
   std::vector<OdtIteration> record;
-  std::vector<uint8_t> kinds;  // of every vertex at the last iteration
+  std::vector<uint8_t> kinds;    // of every vertex at the last iteration
   std::vector<uint32_t> owners;  // each quadrature sample's nearest vertex, from stage to stage
   size_t final_start = 0;        // the final stage's first iteration in record
   try {
@@ -378,11 +399,15 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
         if (!last) o.balance_every = 0;
         const int done = int(record.size());
         if (last) final_start = record.size();
-        o.on_iteration = [&](int iteration, double move) { return odt.on_iteration(done + iteration, move); };
-        std::vector<OdtIteration> r = optimize(points, boundary, mu, o, dt, last ? &kinds : nullptr, &owners);
+        o.on_iteration = [&](int iteration, double move) {
+          return odt.on_iteration(done + iteration, move);
+        };
+        std::vector<OdtIteration> r =
+            optimize(points, boundary, mu, o, dt, last ? &kinds : nullptr, &owners);
         record.insert(record.end(), r.begin(), r.end());
         if (!last) {
-          const std::vector<double> sites = refinement_sites(dt, points, mu, tree, stages[stage + 1] - points.size() / 3);
+          const std::vector<double> sites =
+              refinement_sites(dt, points, mu, tree, stages[stage + 1] - points.size() / 3);
           points.insert(points.end(), sites.begin(), sites.end());
         }
       }
@@ -427,7 +452,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   ExtractStats extract;
   std::vector<uint32_t> source;
   TetMesh result = extract_mesh(dt, points, tree, kKeepDistance, &extract, &source, options.threads,
-                         domain.report.components);
+                                domain.report.components);
   // The budget (beyond the paper): vertices whose tets all fell outside
   // the domain (in parts thinner than the tets) are dropped by the
   // extraction. When more than kRefillShare of the budget is lost, they are
@@ -440,13 +465,15 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     for (uint32_t v : source) used[v] = 1;
     // After a round, a share p of what it added was dropped again (thin
     // parts keep losing vertices): add unused / (1 - p), p at most 1/2.
-    const double again = info.refilled_vertices > 0
-                             ? std::min(0.5, double(extract.unused_vertices) / double(info.refilled_vertices))
-                             : 0.0;
+    const double again =
+        info.refilled_vertices > 0
+            ? std::min(0.5, double(extract.unused_vertices) / double(info.refilled_vertices))
+            : 0.0;
     // Never more than N + 0.5% in the mesh, should none be dropped again.
     const size_t in_mesh = source.size(), most = n + n / 200;
-    const size_t wanted = std::min<size_t>(size_t(std::llround(double(extract.unused_vertices) / (1 - again))),
-                                           most > in_mesh ? most - in_mesh : 0);
+    const size_t wanted =
+        std::min<size_t>(size_t(std::llround(double(extract.unused_vertices) / (1 - again))),
+                         most > in_mesh ? most - in_mesh : 0);
     const std::vector<double> sites = refinement_sites(dt, points, mu, tree, wanted);
     std::vector<double> kept;
     kept.reserve(points.size());
@@ -460,7 +487,9 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     o.selective_move = 0;
     o.teleport_every = 0;
     const int done = info.iterations;
-    o.on_iteration = [&](int iteration, double move) { return odt.on_iteration(done + iteration, move); };
+    o.on_iteration = [&](int iteration, double move) {
+      return odt.on_iteration(done + iteration, move);
+    };
     try {
       info.iterations += int(optimize(points, boundary, mu, o, dt, &kinds, &owners).size());
     } catch (const vtm_delaunay::Error& e) {
@@ -469,7 +498,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     info.refilled_vertices += sites.size() / 3;
     extract = ExtractStats();
     result = extract_mesh(dt, points, tree, kKeepDistance, &extract, &source, options.threads,
-                         domain.report.components);
+                          domain.report.components);
   }
   info.dropped_vertices = extract.unused_vertices;
   info.islands_dropped = extract.islands_dropped;

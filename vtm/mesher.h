@@ -13,18 +13,19 @@ namespace vtm {
 
 // The input boundary, ready for meshing (§3.1-3.2).
 struct Domain {
-  Surface surface;        // validated and repaired (welded, oriented)
-  SurfaceReport report;   // counts, volume, bounding box, repairs
-  AabbTree tree;          // distances and inside tests
-  Features features;      // creases and corners (options.feature_angle)
-  LocalFeatureSize lfs;   // control mesh, poles, lfs
+  Surface surface;       // validated and repaired (welded, oriented)
+  SurfaceReport report;  // counts, volume, bounding box, repairs
+  AabbTree tree;         // distances and inside tests
+  Features features;     // creases and corners (options.feature_angle)
+  LocalFeatureSize lfs;  // control mesh, poles, lfs
 };
 
 // Validates and repairs the surface, finds its features and builds the lfs
 // (unless with_lfs is false: then domain.lfs stays empty and info's lfs
 // figures 0). Fills info's repairs, crease/corner counts and lfs figures.
 // Errors: Error(BadInput) naming the first offending element.
-Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info, bool with_lfs = true);
+Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info,
+                      bool with_lfs = true);
 
 // The scale at which sharp features are judged (FeatureOptions::scale):
 // options.edge_length when set, else the edge length of a uniform mesh of
@@ -39,6 +40,7 @@ std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree);
 // from the lfs samples with options.gradation, or options.sizing sampled at
 // the nodes; with gradation 0 the constant min lfs (1 if domain.lfs is
 // empty). Fills info.grid.
-SizingGrid build_sizing(const Domain& domain, const Options& options, size_t budget, MeshInfo& info);
+SizingGrid build_sizing(const Domain& domain, const Options& options, size_t budget,
+                        MeshInfo& info);
 
 }  // namespace vtm

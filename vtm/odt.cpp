@@ -46,7 +46,8 @@ double tet_geometry(const double* a, const double* b, const double* c, const dou
 }
 
 double distance2(const double* a, const double* b) {
-  return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
+  return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+         (a[2] - b[2]) * (a[2] - b[2]);
 }
 
 // The vertex nearest to p, by greedy descent in the Delaunay graph from v:
@@ -79,7 +80,8 @@ uint32_t walk_to_nearest(const VertexGraph& g, const double* points, const doubl
 }
 
 // The point nearest to q on the (up to 3) crease edges listed in e.
-void project_on_segments(const double* q, const uint32_t* e, const std::vector<double>& segments, double* out) {
+void project_on_segments(const double* q, const uint32_t* e, const std::vector<double>& segments,
+                         double* out) {
   double best = INFINITY;
   for (int k = 0; k < 3 && e[k] != vtm_delaunay::kNone; ++k) {
     const double* a = &segments[6 * size_t(e[k])];
@@ -115,8 +117,10 @@ constexpr double kLongTetEdges = 2.5;
 // smallest restricted Voronoi areas first, each sent to the centroid of a
 // distinct interior tet, the largest (volume / mu^3) first, whose centroid
 // lies at least half an edge inside the domain.
-std::vector<uint32_t> plan_balance(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
-                                   const std::vector<double>& area, const std::vector<double>& crease,
+std::vector<uint32_t> plan_balance(const vtm_delaunay::Delaunay& dt,
+                                   const std::vector<double>& points,
+                                   const std::vector<double>& area,
+                                   const std::vector<double>& crease,
                                    const std::vector<int32_t>& pin, const SizingFunction& mu,
                                    const AabbTree& tree, const OdtOptions& options) {
   const size_t n = points.size() / 3;
@@ -154,13 +158,14 @@ std::vector<uint32_t> plan_balance(const vtm_delaunay::Delaunay& dt, const std::
       g[k] = 0.25 * (points[3 * size_t(q[0]) + k] + points[3 * size_t(q[1]) + k] +
                      points[3 * size_t(q[2]) + k] + points[3 * size_t(q[3]) + k]);
     double c[3], longest2;
-    const double volume = std::abs(tet_geometry(&points[3 * size_t(q[0])], &points[3 * size_t(q[1])],
-                                                &points[3 * size_t(q[2])], &points[3 * size_t(q[3])], c,
-                                                &longest2));
+    const double volume =
+        std::abs(tet_geometry(&points[3 * size_t(q[0])], &points[3 * size_t(q[1])],
+                              &points[3 * size_t(q[2])], &points[3 * size_t(q[3])], c, &longest2));
     const double m = mu(g);
     tets.emplace_back(volume / (m * m * m), t);
   }
-  std::stable_sort(tets.begin(), tets.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::stable_sort(tets.begin(), tets.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
   std::vector<uint32_t> plan;
   size_t next_tet = 0;
   for (size_t i = 0; i < excess && next_tet < tets.size(); ++i) {
@@ -191,9 +196,11 @@ enum TetClass : uint8_t { kInteriorTet = 0, kMixedTet = 1, kCapTet = 2, kOutside
 // of the weights |T| / mu^3 of its tets), smallest first, go to the interior
 // tets of worst radius ratio below options.teleport_ratio, worst first; no
 // vertex of a destination moves, and each destination gets one vertex.
-std::vector<uint32_t> plan_teleport(const vtm_delaunay::Delaunay& dt, const std::vector<double>& cell,
+std::vector<uint32_t> plan_teleport(const vtm_delaunay::Delaunay& dt,
+                                    const std::vector<double>& cell,
                                     const std::vector<uint8_t>& is_boundary,
-                                    const std::vector<double>& tet_rr, const std::vector<uint8_t>& tet_class,
+                                    const std::vector<double>& tet_rr,
+                                    const std::vector<uint8_t>& tet_class,
                                     const OdtOptions& options) {
   const size_t n = cell.size();
   std::vector<std::pair<double, uint32_t>> bad;
@@ -206,7 +213,8 @@ std::vector<uint32_t> plan_teleport(const vtm_delaunay::Delaunay& dt, const std:
   std::vector<uint32_t> sources;
   for (size_t v = 0; v < n; ++v)
     if (!is_boundary[v] && cell[v] > 0) sources.push_back(uint32_t(v));
-  std::stable_sort(sources.begin(), sources.end(), [&](uint32_t a, uint32_t b) { return cell[a] < cell[b]; });
+  std::stable_sort(sources.begin(), sources.end(),
+                   [&](uint32_t a, uint32_t b) { return cell[a] < cell[b]; });
   const size_t most = std::max<size_t>(1, n / 1000);
   std::vector<uint8_t> blocked(n, 0);  // 1: vertex of a destination, 2: moving
   std::vector<uint32_t> plan;
@@ -230,7 +238,8 @@ std::vector<uint32_t> plan_teleport(const vtm_delaunay::Delaunay& dt, const std:
 }  // namespace odt_detail
 
 OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, const AabbTree& tree,
-                              std::vector<double> crease_segments, const std::vector<float>& triangle_normals) {
+                              std::vector<double> crease_segments,
+                              const std::vector<float>& triangle_normals) {
   OdtBoundary b;
   b.crease_segments = std::move(crease_segments);
   if (!b.crease_segments.empty()) b.crease_elements = q.crease.elements;
@@ -287,7 +296,8 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
   std::vector<uint32_t> owner(boundary.surface_weights.size() + boundary.crease_weights.size(), 0);
   const bool start_owners = sample_owners && sample_owners->size() == owner.size();
   if (start_owners)
-    for (size_t s = 0; s < owner.size(); ++s) owner[s] = std::min<uint32_t>((*sample_owners)[s], uint32_t(n - 1));
+    for (size_t s = 0; s < owner.size(); ++s)
+      owner[s] = std::min<uint32_t>((*sample_owners)[s], uint32_t(n - 1));
   std::vector<uint32_t> corner_owner(boundary.corners.size() / 3, 0);
   std::vector<float> slack(owner.size(), -1.0f);  // see the owner pass
   VertexGraph graph;
@@ -349,7 +359,8 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       // samples can shrink.
       for (size_t v = 0; v < n; ++v) {
         float m = float(step[v]);
-        for (uint32_t i = graph.start[v]; i < graph.start[v + 1]; ++i) m = std::max(m, float(step[graph.adj[i]]));
+        for (uint32_t i = graph.start[v]; i < graph.start[v + 1]; ++i)
+          m = std::max(m, float(step[graph.adj[i]]));
         near_step[v] = m * (1 + 1e-6f);  // rounded up, as the slack is down
       }
       std::atomic<size_t> walks{0};
@@ -369,7 +380,8 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
         // bumped at every walk cost as much as the walks themselves.
         size_t chunk_walks = 0;
         for (size_t s = begin; s < end; ++s) {
-          const double* p = s < ns ? &boundary.surface_points[3 * s] : &boundary.crease_points[3 * (s - ns)];
+          const double* p =
+              s < ns ? &boundary.surface_points[3 * s] : &boundary.crease_points[3 * (s - ns)];
           if (use_tree) {
             owner[s] = tree.nearest(p);
             slack[s] = -1;
@@ -384,7 +396,8 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
           owner[s] = walk_to_nearest(graph, points.data(), p, owner[s], &second2);
           const double first = std::sqrt(distance2(&points[3 * size_t(owner[s])], p));
           // Rounded down, so float storage never overstates the slack.
-          slack[s] = std::isfinite(second2) ? float(0.5 * (std::sqrt(second2) - first) * (1 - 1e-6)) : -1.0f;
+          slack[s] = std::isfinite(second2) ? float(0.5 * (std::sqrt(second2) - first) * (1 - 1e-6))
+                                            : -1.0f;
         }
         walks.fetch_add(chunk_walks, std::memory_order_relaxed);
       });
@@ -402,7 +415,8 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
           area[v] += boundary.surface_areas[s];
           if (!boundary.surface_normals.empty())
             for (int k = 0; k < 3; ++k)
-              normal_sum[3 * v + size_t(k)] += boundary.surface_areas[s] * boundary.surface_normals[3 * s + size_t(k)];
+              normal_sum[3 * v + size_t(k)] +=
+                  boundary.surface_areas[s] * boundary.surface_normals[3 * s + size_t(k)];
         }
         for (size_t s = 0; s < nc; ++s) {
           const size_t v = owner[ns + s];
@@ -426,9 +440,12 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       // The capture threshold (see OdtOptions::capture_area): an interior
       // vertex that takes only a sliver of the surface stays interior.
       if (options.capture_area > 0 && options.edge_scale > 0 && iteration > 1) {
-        const double least = options.capture_area * 0.8660254037844386 * options.edge_scale * options.edge_scale;
+        const double least =
+            options.capture_area * 0.8660254037844386 * options.edge_scale * options.edge_scale;
         for (size_t v = 0; v < n; ++v) {
-          if (is_boundary[v] || surface[4 * v + 3] == 0 || crease[4 * v + 3] > 0 || area[v] >= least) continue;
+          if (is_boundary[v] || surface[4 * v + 3] == 0 || crease[4 * v + 3] > 0 ||
+              area[v] >= least)
+            continue;
           std::fill(&surface[4 * v], &surface[4 * v] + 4, 0.0);
           area[v] = 0;
           if (!normal_sum.empty()) std::fill(&normal_sum[3 * v], &normal_sum[3 * v] + 3, 0.0);
@@ -521,10 +538,11 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
           int on_boundary = 0;
           for (int k = 0; k < 4; ++k) on_boundary += is_boundary[v[k]];
           const double long_edge = kLongTetEdges * edge_unit * m;
-          const bool in = (on_boundary < 4 && longest2 <= long_edge * long_edge) || inside(*boundary.tree, g);
+          const bool in =
+              (on_boundary < 4 && longest2 <= long_edge * long_edge) || inside(*boundary.tree, g);
           tet_inside[t] = bmode && on_boundary > 0 && in;
           if (need_rr) {
-            tet_class[t] = on_boundary == 0 ? kInteriorTet
+            tet_class[t] = on_boundary == 0  ? kInteriorTet
                            : on_boundary < 4 ? kMixedTet
                            : in              ? kCapTet
                                              : kOutsideTet;
@@ -550,12 +568,14 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     const bool balance = options.edge_scale > 0 && options.balance_every > 0 &&
                          iteration % options.balance_every == 0 && iteration <= balance_last;
     std::vector<uint32_t> teleport;  // vertex, then its destination tet
-    if (balance) teleport = plan_balance(dt, points, area, crease, pin, mu, *boundary.tree, options);
+    if (balance)
+      teleport = plan_balance(dt, points, area, crease, pin, mu, *boundary.tree, options);
     it.balanced = teleport.size() / 2;
     if (teleport_now) {
       std::vector<double> cell(n);
       for (size_t v = 0; v < n; ++v) cell[v] = interior[4 * v + 3];
-      const std::vector<uint32_t> extra = plan_teleport(dt, cell, is_boundary, tet_rr, tet_class, options);
+      const std::vector<uint32_t> extra =
+          plan_teleport(dt, cell, is_boundary, tet_rr, tet_class, options);
       it.teleported = extra.size() / 2;
       teleport.insert(teleport.end(), extra.begin(), extra.end());
     }
@@ -611,7 +631,8 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       if (!update) {
         std::copy(old, old + 3, p);
       } else if (pin[v] >= 0) {
-        std::copy(&boundary.corners[3 * size_t(pin[v])], &boundary.corners[3 * size_t(pin[v])] + 3, p);
+        std::copy(&boundary.corners[3 * size_t(pin[v])], &boundary.corners[3 * size_t(pin[v])] + 3,
+                  p);
       } else if (crease[4 * v + 3] > 0) {
         acc = &crease[4 * v];
       } else if (surface[4 * v + 3] > 0) {
@@ -620,15 +641,18 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
         acc = &interior[4 * v];
       }
       if (update && pin[v] < 0) {
-        if (bmode && acc == &crease[4 * v] && inner[4 * v + 3] > 0 && crease_edge[3 * v] != vtm_delaunay::kNone) {
+        if (bmode && acc == &crease[4 * v] && inner[4 * v + 3] > 0 &&
+            crease_edge[3 * v] != vtm_delaunay::kNone) {
           double q[3];
           const double a = options.boundary_odt;
-          for (int k = 0; k < 3; ++k) q[k] = a * inner[4 * v + k] / inner[4 * v + 3] + (1 - a) * acc[k] / acc[3];
+          for (int k = 0; k < 3; ++k)
+            q[k] = a * inner[4 * v + k] / inner[4 * v + 3] + (1 - a) * acc[k] / acc[3];
           project_on_segments(q, &crease_edge[3 * v], boundary.crease_segments, p);
         } else if (bmode && acc == &surface[4 * v] && inner[4 * v + 3] > 0 && one_sided(v)) {
           double q[3];
           const double a = options.boundary_odt;
-          for (int k = 0; k < 3; ++k) q[k] = a * inner[4 * v + k] / inner[4 * v + 3] + (1 - a) * acc[k] / acc[3];
+          for (int k = 0; k < 3; ++k)
+            q[k] = a * inner[4 * v + k] / inner[4 * v + 3] + (1 - a) * acc[k] / acc[3];
           const auto c = boundary.tree->closest(q);
           std::copy(c.point, c.point + 3, p);
         } else if (acc) {
@@ -646,17 +670,19 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
         }
       }
       if (kinds) {
-        (*kinds)[v] = pin[v] >= 0 ? kCornerVertex
-                      : crease[4 * v + 3] > 0 ? kCreaseVertex
+        (*kinds)[v] = pin[v] >= 0              ? kCornerVertex
+                      : crease[4 * v + 3] > 0  ? kCreaseVertex
                       : surface[4 * v + 3] > 0 ? kSurfaceVertex
                                                : kInteriorVertex;
       }
-      const double d = std::sqrt((p[0] - old[0]) * (p[0] - old[0]) + (p[1] - old[1]) * (p[1] - old[1]) +
-                                 (p[2] - old[2]) * (p[2] - old[2]));
+      const double d =
+          std::sqrt((p[0] - old[0]) * (p[0] - old[0]) + (p[1] - old[1]) * (p[1] - old[1]) +
+                    (p[2] - old[2]) * (p[2] - old[2]));
       move[v] = d / (edge_unit * mu(p));
       step[v] = d;
       if (!destination.empty() && destination[v] != vtm_delaunay::kNone) {
-        std::copy(&centroids[3 * size_t(destination[v])], &centroids[3 * size_t(destination[v])] + 3, p);
+        std::copy(&centroids[3 * size_t(destination[v])],
+                  &centroids[3 * size_t(destination[v])] + 3, p);
         step[v] = std::sqrt(distance2(p, &points[3 * v]));  // for the quadrature's skip rule
       }
     };
@@ -666,7 +692,8 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     // cost about half of it: both fit in the time of the Delaunay). One
     // thread: the moves in parallel, then the Delaunay, as before.
     if (threads >= 2) {
-      const std::vector<uint32_t> order = dt.insertion_order();  // the kernel reorders its copy as it goes
+      const std::vector<uint32_t> order =
+          dt.insertion_order();  // the kernel reorders its copy as it goes
       std::atomic<size_t> ready{0};
       std::exception_ptr failed;
       std::thread builder([&] {
@@ -689,7 +716,8 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
       } catch (...) {
         // Let the builder finish on the old positions, then report.
         for (size_t i = published; i < n; ++i)
-          std::copy(&points[3 * size_t(order[i])], &points[3 * size_t(order[i])] + 3, &next[3 * size_t(order[i])]);
+          std::copy(&points[3 * size_t(order[i])], &points[3 * size_t(order[i])] + 3,
+                    &next[3 * size_t(order[i])]);
         ready.store(n, std::memory_order_release);
         builder.join();
         throw;
@@ -728,8 +756,9 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
   return record;
 }
 
-std::vector<double> refinement_sites(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
-                                     const SizingFunction& mu, const AabbTree& tree, size_t count) {
+std::vector<double> refinement_sites(const vtm_delaunay::Delaunay& dt,
+                                     const std::vector<double>& points, const SizingFunction& mu,
+                                     const AabbTree& tree, size_t count) {
   using namespace odt_detail;
   std::vector<std::pair<double, uint32_t>> ranked;
   std::vector<double> centers(3 * size_t(dt.num_tet_slots()));

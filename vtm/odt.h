@@ -99,17 +99,17 @@ struct OdtOptions {
 
 // What one iteration did, for the report and the benchmarks.
 struct OdtIteration {
-  double max_move = 0;       // largest move / target edge length
-  size_t boundary = 0;       // vertices that received boundary samples
-  size_t pinned = 0;         // vertices pinned to corners
-  size_t balanced = 0;       // boundary vertices moved into the interior
-  size_t teleported = 0;     // vertices teleported to bad interior tets
-  size_t captured = 0;       // interior vertices that became boundary vertices
+  double max_move = 0;          // largest move / target edge length
+  size_t boundary = 0;          // vertices that received boundary samples
+  size_t pinned = 0;            // vertices pinned to corners
+  size_t balanced = 0;          // boundary vertices moved into the interior
+  size_t teleported = 0;        // vertices teleported to bad interior tets
+  size_t captured = 0;          // interior vertices that became boundary vertices
   bool balancing_over = false;  // after the last boundary-balancing iteration (balance_until)
-  size_t refused = 0;        // interior vertices kept interior by capture_area
-  size_t updated = 0;        // vertices whose position was recomputed (all, unless selective)
-  size_t walks = 0;          // quadrature samples that searched their nearest vertex
-  bool selective = false;    // a selective iteration
+  size_t refused = 0;           // interior vertices kept interior by capture_area
+  size_t updated = 0;           // vertices whose position was recomputed (all, unless selective)
+  size_t walks = 0;             // quadrature samples that searched their nearest vertex
+  bool selective = false;       // a selective iteration
   // Seconds: the Delaunay's own time (with threads >= 2, it overlaps the
   // last iteration's update, which is then counted up to its last move).
   double seconds_delaunay = 0, seconds_quadrature = 0, seconds_update = 0;
@@ -121,11 +121,12 @@ struct OdtIteration {
 struct OdtBoundary {
   std::vector<double> surface_points, surface_weights;
   std::vector<double> surface_areas;  // ds / mu^2 per surface sample
-  std::vector<float> surface_normals; // 3 per surface sample: its triangle's unit normal (may be empty)
+  std::vector<float>
+      surface_normals;  // 3 per surface sample: its triangle's unit normal (may be empty)
   std::vector<double> crease_points, crease_weights;
   std::vector<uint32_t> crease_elements;  // per crease sample: its crease edge
   std::vector<double> crease_segments;    // 6 per crease edge: its two ends
-  std::vector<double> corners;  // 3 per corner
+  std::vector<double> corners;            // 3 per corner
   const AabbTree* tree = nullptr;
 };
 
@@ -155,11 +156,18 @@ OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, con
 // neighbours are adj[start[v] .. start[v+1]).
 struct VertexGraph {
   std::vector<uint32_t> start, adj;
-  void build(const vtm_delaunay::Delaunay& dt, unsigned threads = 1) { dt.vertex_graph(start, adj, threads); }
+  void build(const vtm_delaunay::Delaunay& dt, unsigned threads = 1) {
+    dt.vertex_graph(start, adj, threads);
+  }
 };
 
 // What a vertex was at the last iteration (the quadrature decides).
-enum VertexKind : uint8_t { kInteriorVertex = 0, kSurfaceVertex = 1, kCreaseVertex = 2, kCornerVertex = 3 };
+enum VertexKind : uint8_t {
+  kInteriorVertex = 0,
+  kSurfaceVertex = 1,
+  kCreaseVertex = 2,
+  kCornerVertex = 3
+};
 
 // If kinds is given, it receives the kind of every vertex at the last
 // iteration. If sample_owners is given, it receives each quadrature
@@ -169,7 +177,8 @@ enum VertexKind : uint8_t { kInteriorVertex = 0, kSurfaceVertex = 1, kCreaseVert
 // searching a kd-tree.
 std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundary& boundary,
                                    const SizingFunction& mu, const OdtOptions& options,
-                                   vtm_delaunay::Delaunay& dt, std::vector<uint8_t>* kinds = nullptr,
+                                   vtm_delaunay::Delaunay& dt,
+                                   std::vector<uint8_t>* kinds = nullptr,
                                    std::vector<uint32_t>* sample_owners = nullptr);
 
 // Delaunay refinement (§3.6): where to add `count` vertices. Ranks the
@@ -177,7 +186,8 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
 // mu(circumcenter), largest first, and returns the circumcenters of the
 // first `count` (3 doubles each; fewer if there are not enough such tets).
 // Ties are broken by tet slot, so the result is deterministic.
-std::vector<double> refinement_sites(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
-                                     const SizingFunction& mu, const AabbTree& tree, size_t count);
+std::vector<double> refinement_sites(const vtm_delaunay::Delaunay& dt,
+                                     const std::vector<double>& points, const SizingFunction& mu,
+                                     const AabbTree& tree, size_t count);
 
 }  // namespace vtm

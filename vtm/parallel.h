@@ -61,7 +61,8 @@ void parallel_for(size_t n, unsigned threads, size_t grain, Body&& body) {
 // the same on any thread count.
 template <class Body>
 void parallel_ranges(size_t n, unsigned threads, size_t grain, Body&& body) {
-  const size_t parts = std::max<size_t>(1, std::min<size_t>(threads, n / std::max<size_t>(grain, 1)));
+  const size_t parts =
+      std::max<size_t>(1, std::min<size_t>(threads, n / std::max<size_t>(grain, 1)));
   parallel_for(parts, unsigned(parts), 1, [&](size_t begin, size_t end) {
     for (size_t k = begin; k < end; ++k) body(k, n * k / parts, n * (k + 1) / parts);
   });

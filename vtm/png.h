@@ -21,7 +21,9 @@ struct RgbImage {
   // A width x height image filled with (r, g, b).
   RgbImage(int w, int h, uint8_t r = 255, uint8_t g = 255, uint8_t b = 255);
   uint8_t* at(int x, int y) { return &rgb[3 * (size_t(y) * size_t(width) + size_t(x))]; }
-  const uint8_t* at(int x, int y) const { return &rgb[3 * (size_t(y) * size_t(width) + size_t(x))]; }
+  const uint8_t* at(int x, int y) const {
+    return &rgb[3 * (size_t(y) * size_t(width) + size_t(x))];
+  }
 };
 
 // CRC-32 (ISO 3309 / PNG: polynomial 0xEDB88320 reflected, initial and

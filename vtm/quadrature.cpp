@@ -63,7 +63,7 @@ void sample_triangle(const double* a, const double* b, const double* c, size_t m
       u = 1 - u;
       v = 1 - v;
     }
-    double gi, gj;  // grid coordinates of the point
+    double gi, gj;     // grid coordinates of the point
     if (q % 2 == 0) {  // upright: (i, r), (i+1, r), (i, r+1)
       gi = i + u;
       gj = r + v;
@@ -78,28 +78,31 @@ void sample_triangle(const double* a, const double* b, const double* c, size_t m
 
 }  // namespace quadrature_detail
 
-QuadratureCounts default_quadrature_counts(const Surface& s, const Features& features, size_t budget,
-                                           double boundary_vertices) {
+QuadratureCounts default_quadrature_counts(const Surface& s, const Features& features,
+                                           size_t budget, double boundary_vertices) {
   using namespace quadrature_detail;
   QuadratureCounts counts;
   // The paper's 100 per vertex at 1K vertices; beyond, the boundary
   // vertices (which the samples serve) grow as N^(2/3), and so do the samples.
   const double n = double(budget);
   const double wanted = n <= 1000 ? 100.0 * n : 1.0e5 * std::pow(n / 1000.0, 2.0 / 3.0);
-  const double floor = std::min(kMaxSurfaceSamples, kSamplesPerBoundaryVertex * std::max(0.0, boundary_vertices));
+  const double floor =
+      std::min(kMaxSurfaceSamples, kSamplesPerBoundaryVertex * std::max(0.0, boundary_vertices));
   counts.surface = size_t(std::llround(std::max(floor, std::min(5.0e6, std::max(2.0e4, wanted)))));
   double area = 0, length = 0;
   for (size_t f = 0; f < s.num_triangles(); ++f)
     area += triangle_area(&s.points[3 * s.triangles[3 * f]], &s.points[3 * s.triangles[3 * f + 1]],
                           &s.points[3 * s.triangles[3 * f + 2]]);
   for (size_t e = 0; e < features.num_edges(); ++e)
-    length += distance(&s.points[3 * features.edges[2 * e]], &s.points[3 * features.edges[2 * e + 1]]);
-  if (area > 0 && length > 0) counts.crease = size_t(std::ceil(length * std::sqrt(double(counts.surface) / area)));
+    length +=
+        distance(&s.points[3 * features.edges[2 * e]], &s.points[3 * features.edges[2 * e + 1]]);
+  if (area > 0 && length > 0)
+    counts.crease = size_t(std::ceil(length * std::sqrt(double(counts.surface) / area)));
   return counts;
 }
 
-Quadrature make_quadrature(const Surface& s, const Features& features, const QuadratureCounts& counts,
-                           uint64_t seed) {
+Quadrature make_quadrature(const Surface& s, const Features& features,
+                           const QuadratureCounts& counts, uint64_t seed) {
   using namespace quadrature_detail;
   Quadrature q;
   const size_t nt = s.num_triangles();
@@ -112,7 +115,8 @@ Quadrature make_quadrature(const Surface& s, const Features& features, const Qua
   std::vector<double> area(nt);
   double total = 0;
   for (size_t f = 0; f < nt; ++f) {
-    area[f] = triangle_area(P(s.triangles[3 * f]), P(s.triangles[3 * f + 1]), P(s.triangles[3 * f + 2]));
+    area[f] =
+        triangle_area(P(s.triangles[3 * f]), P(s.triangles[3 * f + 1]), P(s.triangles[3 * f + 2]));
     total += area[f];
   }
   if (counts.surface > 0 && total > 0) {
@@ -129,8 +133,8 @@ Quadrature make_quadrature(const Surface& s, const Features& features, const Qua
       before = after;
       if (m == 0) continue;
       SampleRng rng(stream_seed(seed, 2, f));
-      sample_triangle(P(s.triangles[3 * f]), P(s.triangles[3 * f + 1]), P(s.triangles[3 * f + 2]), m, rng,
-                      q.surface.points);
+      sample_triangle(P(s.triangles[3 * f]), P(s.triangles[3 * f + 1]), P(s.triangles[3 * f + 2]),
+                      m, rng, q.surface.points);
       q.surface.elements.insert(q.surface.elements.end(), m, uint32_t(f));
     }
     // Every sample stands for the same area, so the weights sum to the area
@@ -153,11 +157,12 @@ Quadrature make_quadrature(const Surface& s, const Features& features, const Qua
       double length = 0;
       for (size_t i = eb; i < ee; ++i) length += edge_length[features.polyline_edges[i]];
       if (!(length > 0)) continue;
-      const size_t n = std::max<size_t>(1, size_t(std::llround(double(counts.crease) * length / crease_total)));
+      const size_t n =
+          std::max<size_t>(1, size_t(std::llround(double(counts.crease) * length / crease_total)));
       const double piece = length / double(n);
       SampleRng rng(stream_seed(seed, 3, p));
-      size_t i = eb;             // current edge (position in polyline_edges)
-      double edge_start = 0;     // arc length at the start of edge i
+      size_t i = eb;          // current edge (position in polyline_edges)
+      double edge_start = 0;  // arc length at the start of edge i
       const uint32_t* verts = &features.polyline_vertices[features.polyline_offsets[p]];
       for (size_t j = 0; j < n; ++j) {
         const double at = (double(j) + rng.uniform()) * piece;
@@ -168,7 +173,9 @@ Quadrature make_quadrature(const Surface& s, const Features& features, const Qua
         const uint32_t e = features.polyline_edges[i];
         const double* from = P(verts[i - eb]);
         const double* to = P(verts[i - eb + 1]);
-        const double t = edge_length[e] > 0 ? std::min(1.0, std::max(0.0, (at - edge_start) / edge_length[e])) : 0.0;
+        const double t = edge_length[e] > 0
+                             ? std::min(1.0, std::max(0.0, (at - edge_start) / edge_length[e]))
+                             : 0.0;
         for (int d = 0; d < 3; ++d) q.crease.points.push_back(from[d] + t * (to[d] - from[d]));
         q.crease.weights.push_back(piece);
         q.crease.elements.push_back(e);

@@ -23,11 +23,11 @@ inline bool is_pinned(double weight) { return weight == kPinned; }
 
 // One set of samples in flat arrays.
 struct SampleSet {
-  std::vector<double> points;     // 3 per sample: x, y, z
-  std::vector<double> weights;    // 1 per sample: ds, dl, or kPinned
-  std::vector<uint32_t> elements; // 1 per sample: its triangle (surface), crease
-                                  // edge index into Features::edges (crease), or
-                                  // surface vertex (corner)
+  std::vector<double> points;      // 3 per sample: x, y, z
+  std::vector<double> weights;     // 1 per sample: ds, dl, or kPinned
+  std::vector<uint32_t> elements;  // 1 per sample: its triangle (surface), crease
+                                   // edge index into Features::edges (crease), or
+                                   // surface vertex (corner)
   size_t size() const { return weights.size(); }
 };
 
@@ -54,8 +54,8 @@ struct QuadratureCounts {
 //          crease length and h = sqrt(A / surface) the mean spacing of the
 //          surface samples over the area A: creases are sampled at the same
 //          spacing as the surface, i.e. in proportion to L / sqrt(A).
-QuadratureCounts default_quadrature_counts(const Surface& s, const Features& features, size_t budget,
-                                           double boundary_vertices = 0);
+QuadratureCounts default_quadrature_counts(const Surface& s, const Features& features,
+                                           size_t budget, double boundary_vertices = 0);
 
 // Below some 50 samples per boundary vertex the CCVT centroids get too noisy
 // and the boundary layer fills with slivers (bunny00 at 2e5 vertices, K = 1:
@@ -85,7 +85,7 @@ constexpr double kMaxSurfaceSamples = 2e7;  // about 2 GB with everything kept p
 //          dl = L_p / n_p, so the weights sum to L; element = the crease edge
 //          the sample is on.
 //          corners: the corner vertices, weight kPinned.
-Quadrature make_quadrature(const Surface& s, const Features& features, const QuadratureCounts& counts,
-                           uint64_t seed = 1);
+Quadrature make_quadrature(const Surface& s, const Features& features,
+                           const QuadratureCounts& counts, uint64_t seed = 1);
 
 }  // namespace vtm

@@ -141,7 +141,8 @@ class Problems {
   std::vector<std::string> finish() {
     for (const auto& kc : count_)
       if (kc.second > max_)
-        list_.push_back(format("... and %zu more of the kind: %s", kc.second - max_, kc.first.c_str()));
+        list_.push_back(
+            format("... and %zu more of the kind: %s", kc.second - max_, kc.first.c_str()));
     return std::move(list_);
   }
 
@@ -164,11 +165,13 @@ bool check_indices(const TetMesh& m, Problems& p) {
     ok = false;
   }
   if (m.triangles.size() % 3 != 0) {
-    p.add("array size", format("triangles has %zu indices, not a multiple of 3", m.triangles.size()));
+    p.add("array size",
+          format("triangles has %zu indices, not a multiple of 3", m.triangles.size()));
     ok = false;
   }
   if (!m.tet_refs.empty() && m.tet_refs.size() != m.num_tets())
-    p.add("array size", format("tet_refs has %zu entries for %zu tets", m.tet_refs.size(), m.num_tets()));
+    p.add("array size",
+          format("tet_refs has %zu entries for %zu tets", m.tet_refs.size(), m.num_tets()));
   if (!m.triangle_refs.empty() && m.triangle_refs.size() != m.triangles.size() / 3)
     p.add("array size", format("triangle_refs has %zu entries for %zu triangles",
                                m.triangle_refs.size(), m.triangles.size() / 3));
@@ -176,13 +179,14 @@ bool check_indices(const TetMesh& m, Problems& p) {
   const size_t nv = m.num_vertices();
   for (size_t i = 0; i < m.tets.size(); ++i)
     if (m.tets[i] >= nv) {
-      p.add("index", format("tet %zu: vertex index %u out of range (%zu vertices)", i / 4, m.tets[i], nv));
+      p.add("index",
+            format("tet %zu: vertex index %u out of range (%zu vertices)", i / 4, m.tets[i], nv));
       ok = false;
     }
   for (size_t i = 0; i < m.triangles.size(); ++i)
     if (m.triangles[i] >= nv) {
-      p.add("index",
-            format("triangle %zu: vertex index %u out of range (%zu vertices)", i / 3, m.triangles[i], nv));
+      p.add("index", format("triangle %zu: vertex index %u out of range (%zu vertices)", i / 3,
+                            m.triangles[i], nv));
       ok = false;
     }
   return ok;
@@ -236,8 +240,9 @@ void check_boundary(const std::vector<uint32_t>& bd, Problems& p) {
     size_t j = i + 1;
     while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
     if (j - i != 2)
-      p.add("boundary edge", format("boundary edge (%u, %u) is in %zu boundary triangles (must be 2)",
-                                    edges[i].lo, edges[i].hi, j - i));
+      p.add("boundary edge",
+            format("boundary edge (%u, %u) is in %zu boundary triangles (must be 2)", edges[i].lo,
+                   edges[i].hi, j - i));
     else if (edges[i].forward == edges[i + 1].forward)
       p.add("boundary orientation",
             format("boundary edge (%u, %u) has the same direction in its two boundary triangles",
@@ -298,8 +303,8 @@ void check_triangles(const TetMesh& m, const std::vector<uint32_t>& bd, Problems
     computed.push_back(canonical(bd[3 * i], bd[3 * i + 1], bd[3 * i + 2], uint32_t(i)));
   std::sort(computed.begin(), computed.end(), tri_less);
   for (size_t i = 0; i < m.triangles.size() / 3; ++i)
-    given.push_back(canonical(m.triangles[3 * i], m.triangles[3 * i + 1], m.triangles[3 * i + 2],
-                              uint32_t(i)));
+    given.push_back(
+        canonical(m.triangles[3 * i], m.triangles[3 * i + 1], m.triangles[3 * i + 2], uint32_t(i)));
   std::vector<Tri> sorted_given = given;
   std::stable_sort(sorted_given.begin(), sorted_given.end(), tri_less);
   for (size_t i = 1; i < sorted_given.size(); ++i)
@@ -317,8 +322,8 @@ void check_triangles(const TetMesh& m, const std::vector<uint32_t>& bd, Problems
                                 "orientation (must be counterclockwise seen from outside)",
                                 i, v[0], v[1], v[2]));
     else
-      p.add("triangles",
-            format("triangle %u (%u, %u, %u) is not a boundary facet of the tets", i, v[0], v[1], v[2]));
+      p.add("triangles", format("triangle %u (%u, %u, %u) is not a boundary facet of the tets", i,
+                                v[0], v[1], v[2]));
   }
   for (const Tri& t : computed) {
     const Tri reversed = canonical(t.v[0], t.v[2], t.v[1], t.index);
@@ -358,7 +363,8 @@ void sample_distances(const double* pts, const uint32_t* tris, size_t nt, const 
       *max = std::max(*max, d[i]);
     }
     const double w = 0.5 * twice_area(a, b, c);
-    const double mean = (d[0] + d[1] + d[2]) / 20.0 + (d[3] + d[4] + d[5]) * (2.0 / 15.0) + d[6] * 0.45;
+    const double mean =
+        (d[0] + d[1] + d[2]) / 20.0 + (d[3] + d[4] + d[5]) * (2.0 / 15.0) + d[6] * 0.45;
     *sum += w * mean;
     *area += w;
   }
@@ -442,7 +448,8 @@ double tet_radius_ratio(const double* a, const double* b, const double* c, const
   const double uu = dot(u, u), vv = dot(v, v), ww = dot(w, w);
   double n[3];
   for (int k = 0; k < 3; ++k) n[k] = uu * vw[k] + vv * wu[k] + ww * uv[k];
-  const double s = twice_area(a, b, c) + twice_area(a, b, d) + twice_area(a, c, d) + twice_area(b, c, d);
+  const double s =
+      twice_area(a, b, c) + twice_area(a, b, d) + twice_area(a, c, d) + twice_area(b, c, d);
   const double denominator = s * norm(n);
   if (!(denominator > 0)) return 0;
   const double ratio = 6.0 * det * det / denominator;
@@ -508,19 +515,21 @@ std::vector<std::string> check_mesh_with(const TetMesh& m, size_t max_per_kind, 
 
   for (size_t t = 0; t < nt; ++t) {
     const uint32_t* v = &m.tets[4 * t];
-    if (v[0] == v[1] || v[0] == v[2] || v[0] == v[3] || v[1] == v[2] || v[1] == v[3] || v[2] == v[3]) {
-      p.add("orientation", format("tet %zu (%u, %u, %u, %u) has a repeated vertex", t, v[0], v[1], v[2], v[3]));
+    if (v[0] == v[1] || v[0] == v[2] || v[0] == v[3] || v[1] == v[2] || v[1] == v[3] ||
+        v[2] == v[3]) {
+      p.add("orientation",
+            format("tet %zu (%u, %u, %u, %u) has a repeated vertex", t, v[0], v[1], v[2], v[3]));
       continue;
     }
     if (!finite) continue;
     const int o = vtm_delaunay::orient3d(&m.points[3 * size_t(v[0])], &m.points[3 * size_t(v[1])],
                                          &m.points[3 * size_t(v[2])], &m.points[3 * size_t(v[3])]);
     if (o == 0)
-      p.add("orientation",
-            format("tet %zu (%u, %u, %u, %u) is flat: its 4 vertices are coplanar", t, v[0], v[1], v[2], v[3]));
+      p.add("orientation", format("tet %zu (%u, %u, %u, %u) is flat: its 4 vertices are coplanar",
+                                  t, v[0], v[1], v[2], v[3]));
     else if (o < 0)
-      p.add("orientation", format("tet %zu (%u, %u, %u, %u) is inverted (negatively oriented)", t, v[0],
-                                  v[1], v[2], v[3]));
+      p.add("orientation", format("tet %zu (%u, %u, %u, %u) is inverted (negatively oriented)", t,
+                                  v[0], v[1], v[2], v[3]));
   }
 
   const std::vector<FacetKey> f = sorted_facets(m);
@@ -531,12 +540,14 @@ std::vector<std::string> check_mesh_with(const TetMesh& m, size_t max_per_kind, 
       std::string tets;
       for (size_t k = i; k < j && k < i + 6; ++k) tets += format(k > i ? ", %u" : "%u", f[k].tet);
       if (j - i > 6) tets += ", ...";
-      p.add("facet", format("facet (%u, %u, %u) is shared by %zu tets (%s); at most 2 may share a facet",
-                            f[i].v[0], f[i].v[1], f[i].v[2], j - i, tets.c_str()));
+      p.add("facet",
+            format("facet (%u, %u, %u) is shared by %zu tets (%s); at most 2 may share a facet",
+                   f[i].v[0], f[i].v[1], f[i].v[2], j - i, tets.c_str()));
     } else if (j - i == 2 && f[i].odd == f[i + 1].odd) {
-      p.add("facet", format("tets %u and %u lie on the same side of their common facet (%u, %u, %u): "
-                            "they overlap",
-                            f[i].tet, f[i + 1].tet, f[i].v[0], f[i].v[1], f[i].v[2]));
+      p.add("facet",
+            format("tets %u and %u lie on the same side of their common facet (%u, %u, %u): "
+                   "they overlap",
+                   f[i].tet, f[i + 1].tet, f[i].v[0], f[i].v[1], f[i].v[2]));
     }
     i = j;
   }
@@ -563,7 +574,8 @@ QualityReport quality_report(const TetMesh& mesh, const Surface* input) {
   return quality_report(mesh, input, QualityOptions());
 }
 
-QualityReport quality_report(const TetMesh& mesh, const Surface* input, const QualityOptions& options) {
+QualityReport quality_report(const TetMesh& mesh, const Surface* input,
+                             const QualityOptions& options) {
   using namespace quality_detail;
   QualityReport r;
   r.vertices = mesh.num_vertices();
@@ -578,9 +590,10 @@ QualityReport quality_report(const TetMesh& mesh, const Surface* input, const Qu
     check_triangles(mesh, bd, notes);
     r.notes = notes.finish();
     if (!r.notes.empty())
-      r.notes.insert(r.notes.begin(), format("the %zu triangles listed in the mesh are not exactly its %zu "
-                                             "boundary facets, outward:",
-                                             mesh.triangles.size() / 3, bd.size() / 3));
+      r.notes.insert(r.notes.begin(),
+                     format("the %zu triangles listed in the mesh are not exactly its %zu "
+                            "boundary facets, outward:",
+                            mesh.triangles.size() / 3, bd.size() / 3));
   }
   double rr_sum = 0;
   r.radius_ratio_min = r.tets ? 1.0 : 0.0;
@@ -613,9 +626,10 @@ QualityReport quality_report(const TetMesh& mesh, const Surface* input, const Qu
       throw Error(Error::Code::BadInput, "input surface: array sizes are not multiples of 3");
     for (size_t i = 0; i < input->triangles.size(); ++i)
       if (input->triangles[i] >= n_in)
-        throw Error(Error::Code::BadInput,
-                    format("input surface: triangle %zu: vertex index %u out of range (%zu vertices)",
-                           i / 3, input->triangles[i], n_in));
+        throw Error(
+            Error::Code::BadInput,
+            format("input surface: triangle %zu: vertex index %u out of range (%zu vertices)",
+                   i / 3, input->triangles[i], n_in));
     double lo[3], hi[3];
     for (int k = 0; k < 3; ++k) lo[k] = hi[k] = input->points[k];
     for (size_t i = 0; i < n_in; ++i)
@@ -651,8 +665,10 @@ void print_quality_report(FILE* out, const QualityReport& r) {
   std::fprintf(out, "  volume                        %12.6g\n", r.volume);
   std::fprintf(out, "  radius ratio (3 r / R)   min  %12.6f   mean %.6f\n", r.radius_ratio_min,
                r.radius_ratio_mean);
-  std::fprintf(out, "  dihedral angle (degrees) min  %12.4f   max  %.4f\n", r.dihedral_min, r.dihedral_max);
-  std::fprintf(out, "  slivers (radius ratio < %.2f) %12zu\n", QualityReport::kSliverRadiusRatio, r.slivers);
+  std::fprintf(out, "  dihedral angle (degrees) min  %12.4f   max  %.4f\n", r.dihedral_min,
+               r.dihedral_max);
+  std::fprintf(out, "  slivers (radius ratio < %.2f) %12zu\n", QualityReport::kSliverRadiusRatio,
+               r.slivers);
   std::fprintf(out, "  inverted or flat tets         %12zu\n", r.inverted);
 
   std::fprintf(out, "\nRadius ratio histogram (1 = regular tetrahedron)\n");
@@ -693,8 +709,8 @@ void print_quality_report(FILE* out, const QualityReport& r) {
 std::string quality_report_json(const QualityReport& r) {
   using namespace quality_detail;
   std::string s = "{";
-  s += format("\"vertices\": %zu, \"tets\": %zu, \"boundary_triangles\": %zu, \"volume\": ", r.vertices,
-              r.tets, r.boundary_triangles);
+  s += format("\"vertices\": %zu, \"tets\": %zu, \"boundary_triangles\": %zu, \"volume\": ",
+              r.vertices, r.tets, r.boundary_triangles);
   json_number(s, r.volume);
   s += ",\n \"radius_ratio\": {\"min\": ";
   json_number(s, r.radius_ratio_min);
@@ -765,7 +781,8 @@ size_t connected_pieces(const TetMesh& mesh) {
     }
   std::sort(facets.begin(), facets.end());
   for (size_t i = 1; i < facets.size(); ++i)
-    if (facets[i].first == facets[i - 1].first) parent[find(facets[i].second)] = find(facets[i - 1].second);
+    if (facets[i].first == facets[i - 1].first)
+      parent[find(facets[i].second)] = find(facets[i - 1].second);
   size_t pieces = 0;
   for (size_t t = 0; t < nt; ++t) pieces += find(uint32_t(t)) == t;
   return pieces;

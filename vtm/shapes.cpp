@@ -34,11 +34,11 @@ Surface make_sphere(double r, int levels) {
     throw Error(Error::Code::Usage, "make_sphere: need r > 0 and 0 <= levels <= 10");
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   Surface s;
-  s.points = {-1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, 0, 0, -1, t, 0, 1, t,
-              0, -1, -t, 0, 1, -t, t, 0, -1, t, 0, 1, -t, 0, -1, -t, 0, 1};
-  s.triangles = {0, 11, 5, 0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
-                 4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3, 9,  4, 3,  4,  2, 3, 2, 6, 3,
-                 6, 8,  3,  8, 9,  4, 9, 5, 2, 4, 11, 6, 2, 10, 8,  6, 7, 9, 8, 1};
+  s.points = {-1, t,  0,  1, t, 0,  -1, -t, 0,  1, -t, 0, 0,  -1, t,  0,  1, t,
+              0,  -1, -t, 0, 1, -t, t,  0,  -1, t, 0,  1, -t, 0,  -1, -t, 0, 1};
+  s.triangles = {0, 11, 5,  0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
+                 4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3,  9,  4, 3,  4,  2, 3, 2, 6, 3,
+                 6, 8,  3,  8, 9,  4, 9, 5, 2, 4, 11, 6,  2, 10, 8,  6, 7, 9, 8, 1};
   for (int level = 0; level < levels; ++level) {
     std::map<std::pair<uint32_t, uint32_t>, uint32_t> middle;
     auto mid = [&](uint32_t a, uint32_t b) {
@@ -46,7 +46,8 @@ Surface make_sphere(double r, int levels) {
       auto it = middle.find(key);
       if (it != middle.end()) return it->second;
       uint32_t m = uint32_t(s.num_vertices());
-      for (int k = 0; k < 3; ++k) s.points.push_back(0.5 * (s.points[3 * a + k] + s.points[3 * b + k]));
+      for (int k = 0; k < 3; ++k)
+        s.points.push_back(0.5 * (s.points[3 * a + k] + s.points[3 * b + k]));
       middle.emplace(key, m);
       return m;
     };
@@ -75,7 +76,8 @@ Surface make_box(const double lo[3], const double hi[3], int n) {
     auto it = index.find(q);
     if (it != index.end()) return it->second;
     uint32_t v = uint32_t(s.num_vertices());
-    for (int k = 0; k < 3; ++k) s.points.push_back(q[k] == n ? hi[k] : lo[k] + (hi[k] - lo[k]) * q[k] / n);
+    for (int k = 0; k < 3; ++k)
+      s.points.push_back(q[k] == n ? hi[k] : lo[k] + (hi[k] - lo[k]) * q[k] / n);
     index.emplace(q, v);
     return v;
   };
@@ -111,7 +113,8 @@ Surface merge_surfaces(const std::vector<Surface>& parts) {
 }
 
 Surface flipped(Surface s) {
-  for (size_t f = 0; f < s.num_triangles(); ++f) std::swap(s.triangles[3 * f + 1], s.triangles[3 * f + 2]);
+  for (size_t f = 0; f < s.num_triangles(); ++f)
+    std::swap(s.triangles[3 * f + 1], s.triangles[3 * f + 2]);
   return s;
 }
 

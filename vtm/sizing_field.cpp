@@ -121,12 +121,16 @@ BoundarySizes undominated_samples(const BoundarySizes& all, double K) {
 
 SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& all_samples, double K,
                                    std::vector<uint8_t> inside) {
-  if (all_samples.size() == 0) throw Error(Error::Code::Internal, "sizing field: no boundary samples");
-  if (!(K >= 0) || !std::isfinite(K)) throw Error(Error::Code::Usage, "the gradation K must be >= 0");
+  if (all_samples.size() == 0)
+    throw Error(Error::Code::Internal, "sizing field: no boundary samples");
+  if (!(K >= 0) || !std::isfinite(K))
+    throw Error(Error::Code::Usage, "the gradation K must be >= 0");
   const BoundarySizes samples = undominated_samples(all_samples, K);
-  if (!(K >= 0) || !std::isfinite(K)) throw Error(Error::Code::Usage, "the gradation K must be >= 0");
+  if (!(K >= 0) || !std::isfinite(K))
+    throw Error(Error::Code::Usage, "the gradation K must be >= 0");
   const size_t M = grid.num_nodes();
-  if (inside.size() != M) throw Error(Error::Code::Internal, "sizing field: inside flags do not match the grid");
+  if (inside.size() != M)
+    throw Error(Error::Code::Internal, "sizing field: inside flags do not match the grid");
   SizingGrid out;
   out.grid = grid;
   out.inside = std::move(inside);
@@ -267,7 +271,9 @@ struct ExactSizing::Impl {
   double lfs_min;
   PointTree tree;
   Impl(const BoundarySizes& s, double k)
-      : samples(s), K(k), lfs_min(*std::min_element(s.lfs.begin(), s.lfs.end())),
+      : samples(s),
+        K(k),
+        lfs_min(*std::min_element(s.lfs.begin(), s.lfs.end())),
         tree(s.xyz.data(), s.size()) {}
 };
 

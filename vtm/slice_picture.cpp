@@ -133,7 +133,8 @@ std::vector<std::vector<double>> plane_trace(const Surface& s, int axis, double 
       line.push_back(backward[k - 1]);
     }
     line.insert(line.end(), forward.begin(), forward.end());
-    if (closed && line.size() >= 2 && (line[0] != line[line.size() - 2] || line[1] != line.back())) {
+    if (closed && line.size() >= 2 &&
+        (line[0] != line[line.size() - 2] || line[1] != line.back())) {
       line.push_back(line[0]);
       line.push_back(line[1]);
     }
@@ -258,7 +259,8 @@ std::string slice_svg(const SliceField& sl, const std::string& title) {
   std::vector<double> page;
   for (const std::vector<double>& line : sl.trace) {
     page.resize(line.size());
-    for (size_t k = 0; k < line.size(); k += 2) to_page(sl, L, line[k], line[k + 1], page[k], page[k + 1]);
+    for (size_t k = 0; k < line.size(); k += 2)
+      to_page(sl, L, line[k], line[k + 1], page[k], page[k + 1]);
     svg.polyline(page.data(), page.size() / 2, SvgStyle::stroked(kBlack, 1.5));
   }
   svg.end_group();
@@ -268,7 +270,8 @@ std::string slice_svg(const SliceField& sl, const std::string& title) {
   const double v_lo = sl.v0 - 0.5 * sl.h, v_hi = sl.v0 + (sl.nv - 0.5) * sl.h;
   svg.text(L.left, L.top + L.plot_h + 14, format_g(u_lo), 10);
   svg.text(L.left + L.plot_w, L.top + L.plot_h + 14, format_g(u_hi), 10, kBlack, "end");
-  svg.text(L.left + 0.5 * L.plot_w, L.top + L.plot_h + 14, axis_name(sl.u_axis), 12, kBlack, "middle");
+  svg.text(L.left + 0.5 * L.plot_w, L.top + L.plot_h + 14, axis_name(sl.u_axis), 12, kBlack,
+           "middle");
   svg.text(L.left - 4, L.top + L.plot_h, format_g(v_lo), 10, kBlack, "end");
   svg.text(L.left - 4, L.top + 10, format_g(v_hi), 10, kBlack, "end");
   svg.text(L.left - 4, L.top + 0.5 * L.plot_h, axis_name(sl.v_axis), 12, kBlack, "end");
@@ -366,7 +369,8 @@ class Canvas {
 
 RgbImage slice_image(const SliceField& sl, const std::string& title, int ppc) {
   using namespace slice_picture_detail;
-  if (ppc < 1 || ppc > 64) throw Error(Error::Code::Usage, "slice: pixels per cell must be in 1..64");
+  if (ppc < 1 || ppc > 64)
+    throw Error(Error::Code::Usage, "slice: pixels per cell must be in 1..64");
   if (sl.nu <= 0 || sl.nv <= 0) throw Error(Error::Code::Usage, "slice: the slice is empty");
   const Layout L = layout(sl, ppc);
   RgbImage im(int(std::ceil(L.width)), int(std::ceil(L.height)), 255, 255, 255);
@@ -398,8 +402,10 @@ RgbImage slice_image(const SliceField& sl, const std::string& title, int ppc) {
   cv.frame(lx - 1, ly - 1, 18, lh + 2, kBlack);
   cv.text(lx, ly - 12, "mu", 1, kBlack);
   cv.text(lx + 22, ly - 3, format_g(hi), 1, kBlack);
-  if (uniform) cv.text(lx + 22, ly + 7, "uniform", 1, kBlack);
-  else cv.text(lx + 22, ly + lh - 4, format_g(lo), 1, kBlack);
+  if (uniform)
+    cv.text(lx + 22, ly + 7, "uniform", 1, kBlack);
+  else
+    cv.text(lx + 22, ly + lh - 4, format_g(lo), 1, kBlack);
   // The plane's extent and the axes' names.
   const int below = top + int(L.plot_h) + 6;
   const double u_lo = sl.u0 - 0.5 * sl.h, u_hi = sl.u0 + (sl.nu - 0.5) * sl.h;
@@ -418,7 +424,8 @@ RgbImage slice_image(const SliceField& sl, const std::string& title, int ppc) {
 void write_slice_picture(const std::string& path, const SliceField& sl, const std::string& title) {
   std::string ext;
   const size_t dot = path.find_last_of('.');
-  if (dot != std::string::npos && path.find('/', dot) == std::string::npos) ext = path.substr(dot + 1);
+  if (dot != std::string::npos && path.find('/', dot) == std::string::npos)
+    ext = path.substr(dot + 1);
   for (char& c : ext) c = char(std::tolower((unsigned char)c));
   if (ext == "svg") {
     const std::string doc = slice_svg(sl, title);

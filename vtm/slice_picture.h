@@ -28,8 +28,8 @@ struct SliceField {
   double value = 0;
   int nu = 0, nv = 0;
   double u0 = 0, v0 = 0, h = 1;
-  std::vector<float> mu;         // nu * nv, i fastest: the field at the cell centre
-  std::vector<uint8_t> inside;   // nu * nv: 1 where the cell centre is inside the domain
+  std::vector<float> mu;        // nu * nv, i fastest: the field at the cell centre
+  std::vector<uint8_t> inside;  // nu * nv: 1 where the cell centre is inside the domain
   size_t inside_cells = 0;
   double mu_min = 0, mu_max = 0;  // over inside cells (0 when there are none)
   // The colour scale: [scale_lo, scale_hi] if scale_lo < scale_hi (set by
@@ -82,6 +82,7 @@ RgbImage slice_image(const SliceField& slice, const std::string& title, int pixe
 // ".png" (case-insensitive; pixels per cell chosen so the plot is about
 // 600 pixels wide, at least 2), atomically.
 // Errors: Error(Usage) for another extension; Error(CannotCreate).
-void write_slice_picture(const std::string& path, const SliceField& slice, const std::string& title);
+void write_slice_picture(const std::string& path, const SliceField& slice,
+                         const std::string& title);
 
 }  // namespace vtm

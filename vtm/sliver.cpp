@@ -20,8 +20,8 @@ namespace sliver_detail {
 
 class Remover {
  public:
-  Remover(const std::vector<double>& points, const std::vector<uint8_t>& kinds, const AabbTree& tree,
-          const SizingFunction& mu, double edge_scale)
+  Remover(const std::vector<double>& points, const std::vector<uint8_t>& kinds,
+          const AabbTree& tree, const SizingFunction& mu, double edge_scale)
       : points_(points), kinds_(kinds), tree_(tree), mu_(mu), edge_scale_(edge_scale) {}
 
   // Is a tet judged? Those with an interior vertex; and of the tets of
@@ -72,8 +72,8 @@ class Remover {
   // The counted tets of the local Delaunay of the ring's points, v at x,
   // with all vertices in {v} + 1-ring: (key of the sorted ring indices,
   // radius ratio), sorted by key. False for a degenerate neighbourhood.
-  bool local_tets(const std::vector<uint32_t>& ring, const std::vector<double>& xyz, const double* x,
-                  std::vector<std::pair<uint64_t, double>>& out) {
+  bool local_tets(const std::vector<uint32_t>& ring, const std::vector<double>& xyz,
+                  const double* x, std::vector<std::pair<uint64_t, double>>& out) {
     out.clear();
     local_ = without_v_;
     uint32_t at;
@@ -103,7 +103,8 @@ class Remover {
       }
       if (!counts_cached(global, p)) continue;
       std::sort(q.begin(), q.end());
-      const uint64_t key = uint64_t(q[0]) << 48 | uint64_t(q[1]) << 32 | uint64_t(q[2]) << 16 | uint64_t(q[3]);
+      const uint64_t key =
+          uint64_t(q[0]) << 48 | uint64_t(q[1]) << 32 | uint64_t(q[2]) << 16 | uint64_t(q[3]);
       out.emplace_back(key, tet_radius_ratio(p[0], p[1], p[2], p[3]));
     }
     std::sort(out.begin(), out.end());
@@ -166,7 +167,8 @@ class Remover {
     for (uint32_t u : ring_) mark_[u] = 0;
     xyz_.resize(3 * ring_.size());
     for (size_t r = 0; r < ring_.size(); ++r)
-      for (int k = 0; k < 3; ++k) xyz_[3 * r + size_t(k)] = points_[3 * size_t(ring_[r]) + size_t(k)];
+      for (int k = 0; k < 3; ++k)
+        xyz_[3 * r + size_t(k)] = points_[3 * size_t(ring_[r]) + size_t(k)];
 
     cache_.clear();
     const double* p0 = &points_[3 * size_t(v)];
@@ -183,7 +185,8 @@ class Remover {
       normal[0] = u[1] * w[2] - u[2] * w[1];
       normal[1] = u[2] * w[0] - u[0] * w[2];
       normal[2] = u[0] * w[1] - u[1] * w[0];
-      const double len = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+      const double len =
+          std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
       if (!(len > 0)) return false;
       for (double& x : normal) x /= len;
     }
@@ -281,8 +284,9 @@ struct Attempt {
 }  // namespace sliver_detail
 
 SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_t>& kinds,
-                           vtm_delaunay::Delaunay& dt, const AabbTree& tree, const SizingFunction& mu,
-                           double edge_scale, const SliverOptions& options) {
+                           vtm_delaunay::Delaunay& dt, const AabbTree& tree,
+                           const SizingFunction& mu, double edge_scale,
+                           const SliverOptions& options) {
   using namespace sliver_detail;
   SliverStats stats;
   if (!(edge_scale > 0) || kinds.size() != points.size() / 3) return stats;
@@ -314,9 +318,10 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
   };
   auto state_of = [&](const std::vector<std::pair<double, uint32_t>>& bad) {
     State st;
-    st.below_bar = size_t(std::lower_bound(bad.begin(), bad.end(),
-                                           std::make_pair(QualityReport::kSliverRadiusRatio, uint32_t(0))) -
-                          bad.begin());
+    st.below_bar =
+        size_t(std::lower_bound(bad.begin(), bad.end(),
+                                std::make_pair(QualityReport::kSliverRadiusRatio, uint32_t(0))) -
+               bad.begin());
     st.worst = bad.empty() ? options.target : bad.front().first;
     st.count = bad.size();
     return st;
@@ -344,13 +349,15 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
             changed = moved_at[graph.adj[i]] > failed_at[v];
           if (!changed) continue;
         }
-        const uint64_t salt = options.seed * 0x9E3779B97F4A7C15ull + uint64_t(round) * 1000003ull + v;
+        const uint64_t salt =
+            options.seed * 0x9E3779B97F4A7C15ull + uint64_t(round) * 1000003ull + v;
         // The normal of the face opposite v, oriented away from it.
         const double* a = &points[3 * size_t(q[(k + 1) % 4])];
         const double* b = &points[3 * size_t(q[(k + 2) % 4])];
         const double* c = &points[3 * size_t(q[(k + 3) % 4])];
         const double* x = &points[3 * size_t(v)];
-        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                     w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
         double away[3];
         vec3::cross(u, w, away);
         if ((x[0] - a[0]) * away[0] + (x[1] - a[1]) * away[1] + (x[2] - a[2]) * away[2] < 0)
@@ -377,7 +384,8 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
     size_t moved = 0;
     // The worst slivers first, at most per_round of them: each costs a few
     // dozen local triangulations, and a big mesh can have tens of thousands.
-    const size_t per_round = std::max(options.min_per_round, points.size() / 3 / options.vertices_per_sliver);
+    const size_t per_round =
+        std::max(options.min_per_round, points.size() / 3 / options.vertices_per_sliver);
     std::vector<size_t> pending(std::min(bad.size(), per_round));
     for (size_t i = 0; i < pending.size(); ++i) pending[i] = i;
     std::vector<uint32_t> touched;  // the 2-rings of this pass's moves
@@ -388,7 +396,8 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
       std::vector<Attempt> attempts(pending.size());
       parallel_for(pending.size(), threads, 16, [&](size_t begin, size_t end) {
         Remover remover(points, kinds, tree, mu, edge_scale);
-        for (size_t i = begin; i < end; ++i) attempt(remover, dt.tet_vertices(bad[pending[i]].second), attempts[i]);
+        for (size_t i = begin; i < end; ++i)
+          attempt(remover, dt.tet_vertices(bad[pending[i]].second), attempts[i]);
       });
       // A failure dates from the pass's start: a move taken below, earlier
       // in the order, changes the neighbourhood it was judged on.
@@ -409,7 +418,8 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
           conflict[u] = 1;
         }
         locked[a.vertex] = 1;
-        for (uint32_t j = graph.start[a.vertex]; j < graph.start[a.vertex + 1]; ++j) locked[graph.adj[j]] = 1;
+        for (uint32_t j = graph.start[a.vertex]; j < graph.start[a.vertex + 1]; ++j)
+          locked[graph.adj[j]] = 1;
         ++moved;
       }
       for (uint32_t u : touched) conflict[u] = 0;

@@ -25,9 +25,10 @@
 namespace vtm {
 
 struct SliverOptions {
-  double target = 0.4;   // radius ratio below which a tet is worked on
-  int rounds = 12;       // move rounds (each followed by a rebuild)
-  int directions = 6;    // random directions per vertex and step, after 2 along the opposite face normal
+  double target = 0.4;  // radius ratio below which a tet is worked on
+  int rounds = 12;      // move rounds (each followed by a rebuild)
+  int directions =
+      6;  // random directions per vertex and step, after 2 along the opposite face normal
   uint64_t seed = 1;
   // Slivers worked on per round, worst first: at most the larger of
   // min_per_round and (vertices / vertices_per_sliver).
@@ -52,7 +53,8 @@ struct SliverStats {
 //          mu          the sizing field; edge_scale * mu is the edge length
 // Output:  points and dt updated; the figures of the run.
 SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_t>& kinds,
-                           vtm_delaunay::Delaunay& dt, const AabbTree& tree, const SizingFunction& mu,
-                           double edge_scale, const SliverOptions& options = {});
+                           vtm_delaunay::Delaunay& dt, const AabbTree& tree,
+                           const SizingFunction& mu, double edge_scale,
+                           const SliverOptions& options = {});
 
 }  // namespace vtm

@@ -50,13 +50,13 @@ bool collinear(const double* a, const double* b, const double* c) {
 
 // r, known collinear with p and q, lies on the closed segment pq.
 inline bool within(const double* p, const double* q, const double* r, int u, int w) {
-  return std::min(p[u], q[u]) <= r[u] && r[u] <= std::max(p[u], q[u]) && std::min(p[w], q[w]) <= r[w] &&
-         r[w] <= std::max(p[w], q[w]);
+  return std::min(p[u], q[u]) <= r[u] && r[u] <= std::max(p[u], q[u]) &&
+         std::min(p[w], q[w]) <= r[w] && r[w] <= std::max(p[w], q[w]);
 }
 
 // Closed segments pq and rs meet (coplanar points, projected on (u, w)).
-inline bool segments_meet_2d(const double* p, const double* q, const double* r, const double* s, int u,
-                             int w) {
+inline bool segments_meet_2d(const double* p, const double* q, const double* r, const double* s,
+                             int u, int w) {
   const int d1 = o2(p, q, r, u, w), d2 = o2(p, q, s, u, w);
   if (d1 != 0 && d1 == d2) return false;
   const int d3 = o2(r, s, p, u, w), d4 = o2(r, s, q, u, w);
@@ -161,10 +161,10 @@ std::string SurfaceReport::summary() const {
   std::string out = format(
       "%zu vertices, %zu edges, %zu triangles; %zu shell%s (%zu component%s, %zu void%s); "
       "Euler characteristic %lld\n",
-      vertices, edges, triangles, shells, shells == 1 ? "" : "s", components, components == 1 ? "" : "s",
-      voids, voids == 1 ? "" : "s", euler);
-  out += format("box [%.9g, %.9g] x [%.9g, %.9g] x [%.9g, %.9g], volume %.9g\n", lo[0], hi[0], lo[1], hi[1],
-                lo[2], hi[2], volume);
+      vertices, edges, triangles, shells, shells == 1 ? "" : "s", components,
+      components == 1 ? "" : "s", voids, voids == 1 ? "" : "s", euler);
+  out += format("box [%.9g, %.9g] x [%.9g, %.9g] x [%.9g, %.9g], volume %.9g\n", lo[0], hi[0],
+                lo[1], hi[1], lo[2], hi[2], volume);
   for (const std::string& r : repairs) out += "repaired: " + r + "\n";
   return out;
 }
@@ -179,7 +179,8 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
   if (s.triangles.size() % 3 != 0)
     throw bad(format("surface: %zu triangle indices, not a multiple of 3", s.triangles.size()));
   const size_t nv_in = s.num_vertices(), nt = s.num_triangles();
-  if (nt >= (size_t(1) << 28)) throw bad(format("surface: %zu triangles, at most 2^28 supported", nt));
+  if (nt >= (size_t(1) << 28))
+    throw bad(format("surface: %zu triangles, at most 2^28 supported", nt));
   for (size_t t = 0; t < nt; ++t)
     for (int k = 0; k < 3; ++k)
       if (s.triangles[3 * t + k] >= nv_in)
@@ -191,8 +192,8 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
         throw bad(format("vertex %zu has a non-finite coordinate (%g, %g, %g)", v, s.points[3 * v],
                          s.points[3 * v + 1], s.points[3 * v + 2]));
   auto tri_name = [&](size_t t) {  // in the caller's numbering
-    return format("triangle %zu (vertices %u, %u, %u)", t, s.triangles[3 * t], s.triangles[3 * t + 1],
-                  s.triangles[3 * t + 2]);
+    return format("triangle %zu (vertices %u, %u, %u)", t, s.triangles[3 * t],
+                  s.triangles[3 * t + 1], s.triangles[3 * t + 2]);
   };
 
   SurfaceReport rep;
@@ -242,8 +243,9 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
 
   // 3. Refusals, cheapest and most basic first.
   if (nv < 4)
-    throw bad(format("surface has %zu distinct vertices in its triangles; a closed surface needs at least 4",
-                     nv));
+    throw bad(format(
+        "surface has %zu distinct vertices in its triangles; a closed surface needs at least 4",
+        nv));
   for (size_t t = 0; t < nt; ++t) {
     const uint32_t a = tri[3 * t], b = tri[3 * t + 1], c = tri[3 * t + 2];
     if (a == b || b == c || c == a || collinear(V(a), V(b), V(c)))
@@ -272,8 +274,9 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
       if (key[by[i]] == key[by[i - 1]] && third(by[i]) == third(by[i - 1]) && by[i] < best_b)
         best_a = by[i - 1], best_b = by[i];
     if (best_b < nt)
-      throw bad(format("triangles %zu and %zu use the same three vertices (%u, %u, %u)", best_a, best_b,
-                       s.triangles[3 * best_b], s.triangles[3 * best_b + 1], s.triangles[3 * best_b + 2]));
+      throw bad(format("triangles %zu and %zu use the same three vertices (%u, %u, %u)", best_a,
+                       best_b, s.triangles[3 * best_b], s.triangles[3 * best_b + 1],
+                       s.triangles[3 * best_b + 2]));
   }
 
   // Edges: half-edge h = 3t + k runs from tri[h] to tri[3t + (k+1)%3].
@@ -286,9 +289,8 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
   }
   std::vector<uint32_t> hs(nh);
   std::iota(hs.begin(), hs.end(), 0u);
-  std::sort(hs.begin(), hs.end(), [&](uint32_t x, uint32_t y) {
-    return ekey[x] != ekey[y] ? ekey[x] < ekey[y] : x < y;
-  });
+  std::sort(hs.begin(), hs.end(),
+            [&](uint32_t x, uint32_t y) { return ekey[x] != ekey[y] ? ekey[x] < ekey[y] : x < y; });
   std::vector<uint32_t> opp(nh, AabbTree::kNone);
   size_t bad_begin = nh, bad_end = nh;  // the offending group seen first in triangle order
   size_t num_edges = 0;
@@ -308,26 +310,29 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
     const uint32_t h = hs[bad_begin];
     const uint32_t a = orig[std::min(tri[h], head(h))], b = orig[std::max(tri[h], head(h))];
     if (bad_end - bad_begin == 1)
-      throw bad(format("open boundary: edge (%u, %u) belongs to one triangle only, ", a, b) + tri_name(h / 3));
+      throw bad(format("open boundary: edge (%u, %u) belongs to one triangle only, ", a, b) +
+                tri_name(h / 3));
     std::string list;
     for (size_t i = bad_begin; i < bad_end && i < bad_begin + 8; ++i)
       list += (list.empty() ? "" : ", ") + std::to_string(hs[i] / 3);
     if (bad_end - bad_begin > 8) list += ", ...";
-    throw bad(format("non-manifold edge (%u, %u): shared by %zu triangles (", a, b, bad_end - bad_begin) +
-              list + ")");
+    throw bad(
+        format("non-manifold edge (%u, %u): shared by %zu triangles (", a, b, bad_end - bad_begin) +
+        list + ")");
   }
 
   // Vertex fans: walk around each vertex across its edges; a second walk
   // starting at the same vertex means a second fan.
   {
-    std::vector<uint8_t> seen(nh, 0);         // corners, indexed like half-edges
+    std::vector<uint8_t> seen(nh, 0);                   // corners, indexed like half-edges
     std::vector<uint32_t> fan_of(nv, AabbTree::kNone);  // first triangle of the first fan
     for (size_t c0 = 0; c0 < nh; ++c0) {
       if (seen[c0]) continue;
       const uint32_t v = tri[c0];
       if (fan_of[v] != AabbTree::kNone)
-        throw bad(format("non-manifold vertex %u: its triangles form more than one fan (", orig[v]) +
-                  format("triangles %u and %zu are not connected around it)", fan_of[v], c0 / 3));
+        throw bad(
+            format("non-manifold vertex %u: its triangles form more than one fan (", orig[v]) +
+            format("triangles %u and %zu are not connected around it)", fan_of[v], c0 / 3));
       fan_of[v] = uint32_t(c0 / 3);
       size_t c = c0, out = c0;  // corner, and the half-edge leaving it we cross
       do {
@@ -367,8 +372,8 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
             flip[t2] = want;
             queue.push_back(uint32_t(t2));
           } else if (flip[t2] != want) {
-            throw bad(format("shell %u cannot be oriented consistently (Moebius-like): ", id) + tri_name(t) +
-                      " and " + tri_name(t2) +
+            throw bad(format("shell %u cannot be oriented consistently (Moebius-like): ", id) +
+                      tri_name(t) + " and " + tri_name(t2) +
                       format(" disagree across edge (%u, %u)", orig[std::min(tri[h], head(h))],
                              orig[std::max(tri[h], head(h))]));
           }
@@ -406,13 +411,15 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
         if (na == 0) {
           hit = triangles_intersect(V(ti[0]), V(ti[1]), V(ti[2]), V(tj[0]), V(tj[1]), V(tj[2]));
         } else if (na == 1) {
-          hit = triangles_overlap_at_vertex(V(ti[sa[0]]), V(ti[(sa[0] + 1) % 3]), V(ti[(sa[0] + 2) % 3]),
-                                            V(tj[(sb[0] + 1) % 3]), V(tj[(sb[0] + 2) % 3]));
+          hit = triangles_overlap_at_vertex(V(ti[sa[0]]), V(ti[(sa[0] + 1) % 3]),
+                                            V(ti[(sa[0] + 2) % 3]), V(tj[(sb[0] + 1) % 3]),
+                                            V(tj[(sb[0] + 2) % 3]));
         } else {  // two (three was refused above)
           hit = triangles_overlap_at_edge(V(ti[sa[0]]), V(ti[sa[1]]), V(ti[3 - sa[0] - sa[1]]),
                                           V(tj[3 - sb[0] - sb[1]]));
         }
-        if (hit) throw bad("self-intersection: " + tri_name(i) + " and " + tri_name(j) + " intersect");
+        if (hit)
+          throw bad("self-intersection: " + tri_name(i) + " and " + tri_name(j) + " intersect");
       }
     }
   }
@@ -455,10 +462,13 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
     const double* c = V(tri[3 * t + (flip[t] ? 1 : 2)]);
     double u[3], v[3], w[3], e1[3], e2[3];
     for (int k = 0; k < 3; ++k)
-      u[k] = a[k] - o[k], v[k] = b[k] - o[k], w[k] = c[k] - o[k], e1[k] = b[k] - a[k], e2[k] = c[k] - a[k];
+      u[k] = a[k] - o[k], v[k] = b[k] - o[k], w[k] = c[k] - o[k], e1[k] = b[k] - a[k],
+      e2[k] = c[k] - a[k];
     vol[sh] += u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
                u[2] * (v[0] * w[1] - v[1] * w[0]);
-    auto mag = [](const double* x) { return std::max({std::fabs(x[0]), std::fabs(x[1]), std::fabs(x[2])}); };
+    auto mag = [](const double* x) {
+      return std::max({std::fabs(x[0]), std::fabs(x[1]), std::fabs(x[2])});
+    };
     err[sh] += 6 * mag(u) * mag(v) * mag(w);
     const double n0 = e1[1] * e2[2] - e1[2] * e2[1], n1 = e1[2] * e2[0] - e1[0] * e2[2],
                  n2 = e1[0] * e2[1] - e1[1] * e2[0];
@@ -473,7 +483,8 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
     } else {
       const size_t t = big[sh];
       double tp[9], centroid[3];
-      const uint32_t corner[3] = {tri[3 * t], tri[3 * t + (flip[t] ? 2 : 1)], tri[3 * t + (flip[t] ? 1 : 2)]};
+      const uint32_t corner[3] = {tri[3 * t], tri[3 * t + (flip[t] ? 2 : 1)],
+                                  tri[3 * t + (flip[t] ? 1 : 2)]};
       for (int j = 0; j < 3; ++j)
         for (int k = 0; k < 3; ++k) tp[3 * j + k] = V(corner[j])[k];
       for (int k = 0; k < 3; ++k) centroid[k] = (tp[k] + tp[3 + k] + tp[6 + k]) / 3;
@@ -518,14 +529,17 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
     info.euler = (long long)info.vertices - (long long)(3 * count[sh] / 2) + (long long)count[sh];
     info.volume = vol[sh] / 6;
     rep.volume += info.volume;
-    if (depth[sh] % 2) ++rep.voids;
-    else ++rep.components;
+    if (depth[sh] % 2)
+      ++rep.voids;
+    else
+      ++rep.components;
     rep.shell.push_back(info);
     if (flipped[sh] == count[sh])
       rep.repairs.push_back(format("reoriented shell %zu (%zu triangles)", sh, count[sh]));
     else if (flipped[sh] > 0)
       rep.repairs.push_back(
-          format("flipped %zu of the %zu triangles of shell %zu to orient it consistently", flipped[sh], count[sh], sh));
+          format("flipped %zu of the %zu triangles of shell %zu to orient it consistently",
+                 flipped[sh], count[sh], sh));
   }
   s.points.swap(pts);
   s.triangles.swap(tri);

@@ -44,9 +44,9 @@ struct SurfaceCheckOptions {
 
 struct SurfaceShell {
   size_t triangles = 0, vertices = 0;
-  int depth = 0;          // number of other shells containing this one
-  long long euler = 0;    // V - E + F of this shell (2 - 2 genus)
-  double volume = 0;      // signed, after orientation (negative for voids)
+  int depth = 0;        // number of other shells containing this one
+  long long euler = 0;  // V - E + F of this shell (2 - 2 genus)
+  double volume = 0;    // signed, after orientation (negative for voids)
 };
 
 struct SurfaceReport {
@@ -57,8 +57,8 @@ struct SurfaceReport {
   long long euler = 0;    // V - E + F
   double volume = 0;      // enclosed volume: outer shells minus voids
   double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // bounding box
-  std::vector<SurfaceShell> shell;       // per shell, in order of first triangle
-  std::vector<std::string> repairs;      // e.g. "welded 12 duplicate vertices"
+  std::vector<SurfaceShell> shell;              // per shell, in order of first triangle
+  std::vector<std::string> repairs;             // e.g. "welded 12 duplicate vertices"
   // A few lines for a log: counts, box, volume, repairs.
   std::string summary() const;
 };

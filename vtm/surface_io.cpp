@@ -76,8 +76,13 @@ class TextReader {
   // continuations: a '\' ending a line joins it to the next (OBJ).
   TextReader(const std::string& bytes, size_t start, size_t line, const std::string& name,
              bool comments, bool continuations = false)
-      : begin_(bytes.data()), p_(bytes.data() + start), end_(bytes.data() + bytes.size()), line_(line), name_(name),
-        comments_(comments), continuations_(continuations) {}
+      : begin_(bytes.data()),
+        p_(bytes.data() + start),
+        end_(bytes.data() + bytes.size()),
+        line_(line),
+        name_(name),
+        comments_(comments),
+        continuations_(continuations) {}
 
   size_t line() const { return line_; }
   size_t remaining() const { return static_cast<size_t>(end_ - p_); }
@@ -303,8 +308,7 @@ Surface read_off(const std::string& bytes, const std::string& name) {
     Fan fan;
     for (int64_t k = 0; k < n; ++k) {
       if (!in.token_on_line())
-        in.fail("face " + num(f) + " lists " + snum(k) + " of its " + snum(n) +
-                " vertex indices");
+        in.fail("face " + num(f) + " lists " + snum(k) + " of its " + snum(n) + " vertex indices");
       const int64_t v = in.integer("vertex index in face", f);
       if (v < 0 || static_cast<uint64_t>(v) >= nv)
         in.fail("vertex index " + snum(v) + " out of range (the file has " + num(nv) +
@@ -332,8 +336,7 @@ Surface read_obj(const std::string& bytes, const std::string& name) {
     if (key == "v") {
       if (nv >= kMaxVertices) in.fail("too many vertices");
       for (int k = 0; k < 3; ++k) {
-        if (!in.token_on_line())
-          in.fail("vertex " + num(nv + 1) + " has fewer than 3 coordinates");
+        if (!in.token_on_line()) in.fail("vertex " + num(nv + 1) + " has fewer than 3 coordinates");
         s.points.push_back(in.real(kAxisWhat[k], nv + 1));
       }
     } else if (key == "f" || key == "fo") {
@@ -368,9 +371,9 @@ Surface read_obj(const std::string& bytes, const std::string& name) {
   }
   const uint64_t nv = s.points.size() / 3;
   if (max_index > nv)
-    fail_line(name, max_line,
-              "vertex index " + num(max_index) + " out of range (the file has " + num(nv) +
-                  " vertices)");
+    fail_line(
+        name, max_line,
+        "vertex index " + num(max_index) + " out of range (the file has " + num(nv) + " vertices)");
   return s;
 }
 
@@ -467,8 +470,8 @@ Surface read_stl_binary(const std::string& bytes, const std::string& name, uint3
         c[a] = load<float>(data + at + 4 * a, swap);
         if (!std::isfinite(c[a]))
           fail_byte(name, at + 4 * a,
-                    "the " + std::string(kAxisWhat[a]) + " " + num(k) + " of triangle " +
-                        num(t) + " is not finite");
+                    "the " + std::string(kAxisWhat[a]) + " " + num(k) + " of triangle " + num(t) +
+                        " is not finite");
       }
       s.triangles.push_back(weld.id(c[0], c[1], c[2], name));
     }
@@ -525,11 +528,10 @@ Surface read_stl_ascii(const std::string& bytes, const std::string& name) {
 // size says binary).
 bool starts_with_solid(const std::string& bytes) {
   size_t i = bom_length(bytes);
-  while (i < bytes.size() && (bytes[i] == ' ' || bytes[i] == '\t' || bytes[i] == '\r' ||
-                              bytes[i] == '\n'))
+  while (i < bytes.size() &&
+         (bytes[i] == ' ' || bytes[i] == '\t' || bytes[i] == '\r' || bytes[i] == '\n'))
     ++i;
-  if (bytes.size() - i < 5 || !iequals(std::string_view(bytes).substr(i, 5), "solid"))
-    return false;
+  if (bytes.size() - i < 5 || !iequals(std::string_view(bytes).substr(i, 5), "solid")) return false;
   return i + 5 == bytes.size() || std::isspace(static_cast<unsigned char>(bytes[i + 5]));
 }
 
@@ -549,9 +551,8 @@ Surface read_stl(const std::string& bytes, const std::string& name) {
   const uint64_t need = 84 + 50 * static_cast<uint64_t>(n);
   if (need > size)
     fail_byte(name, 80,
-              "the binary STL header declares " + num(n) + " triangles, which take " +
-                  num(need) + " bytes, but the file has only " + num(size) +
-                  " bytes (truncated?)");
+              "the binary STL header declares " + num(n) + " triangles, which take " + num(need) +
+                  " bytes, but the file has only " + num(size) + " bytes (truncated?)");
   return read_stl_binary(bytes, name, n);  // trailing bytes ignored
 }
 
@@ -583,13 +584,17 @@ bool parse_ply_type(std::string_view s, PlyType& t) {
 size_t ply_size(PlyType t) {
   switch (t) {
     case PlyType::Int8:
-    case PlyType::UInt8: return 1;
+    case PlyType::UInt8:
+      return 1;
     case PlyType::Int16:
-    case PlyType::UInt16: return 2;
+    case PlyType::UInt16:
+      return 2;
     case PlyType::Int32:
     case PlyType::UInt32:
-    case PlyType::Float32: return 4;
-    case PlyType::Float64: return 8;
+    case PlyType::Float32:
+      return 4;
+    case PlyType::Float64:
+      return 8;
   }
   return 1;
 }
@@ -598,14 +603,22 @@ bool ply_is_integer(PlyType t) { return t != PlyType::Float32 && t != PlyType::F
 
 double ply_real(PlyType t, const char* p, bool swap) {
   switch (t) {
-    case PlyType::Int8: return load<int8_t>(p, swap);
-    case PlyType::UInt8: return load<uint8_t>(p, swap);
-    case PlyType::Int16: return load<int16_t>(p, swap);
-    case PlyType::UInt16: return load<uint16_t>(p, swap);
-    case PlyType::Int32: return load<int32_t>(p, swap);
-    case PlyType::UInt32: return load<uint32_t>(p, swap);
-    case PlyType::Float32: return load<float>(p, swap);
-    case PlyType::Float64: return load<double>(p, swap);
+    case PlyType::Int8:
+      return load<int8_t>(p, swap);
+    case PlyType::UInt8:
+      return load<uint8_t>(p, swap);
+    case PlyType::Int16:
+      return load<int16_t>(p, swap);
+    case PlyType::UInt16:
+      return load<uint16_t>(p, swap);
+    case PlyType::Int32:
+      return load<int32_t>(p, swap);
+    case PlyType::UInt32:
+      return load<uint32_t>(p, swap);
+    case PlyType::Float32:
+      return load<float>(p, swap);
+    case PlyType::Float64:
+      return load<double>(p, swap);
   }
   return 0;
 }
@@ -613,13 +626,20 @@ double ply_real(PlyType t, const char* p, bool swap) {
 // For integer types only.
 int64_t ply_integer(PlyType t, const char* p, bool swap) {
   switch (t) {
-    case PlyType::Int8: return load<int8_t>(p, swap);
-    case PlyType::UInt8: return load<uint8_t>(p, swap);
-    case PlyType::Int16: return load<int16_t>(p, swap);
-    case PlyType::UInt16: return load<uint16_t>(p, swap);
-    case PlyType::Int32: return load<int32_t>(p, swap);
-    case PlyType::UInt32: return load<uint32_t>(p, swap);
-    default: return 0;
+    case PlyType::Int8:
+      return load<int8_t>(p, swap);
+    case PlyType::UInt8:
+      return load<uint8_t>(p, swap);
+    case PlyType::Int16:
+      return load<int16_t>(p, swap);
+    case PlyType::UInt16:
+      return load<uint16_t>(p, swap);
+    case PlyType::Int32:
+      return load<int32_t>(p, swap);
+    case PlyType::UInt32:
+      return load<uint32_t>(p, swap);
+    default:
+      return 0;
   }
 }
 
@@ -698,11 +718,12 @@ PlyHeader read_ply_header(const std::string& bytes, const std::string& name) {
       PlyElement e;
       e.name = std::string(w[1]);
       e.line = line;
-      const std::from_chars_result r = std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
+      const std::from_chars_result r =
+          std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
       if (r.ec != std::errc() || r.ptr != w[2].data() + w[2].size())
         fail_line(name, line,
-                  "expected a non-negative integer count for element " + quoted(w[1]) +
-                      ", found " + quoted(w[2]));
+                  "expected a non-negative integer count for element " + quoted(w[1]) + ", found " +
+                      quoted(w[2]));
       h.elements.push_back(std::move(e));
     } else if (w[0] == "property") {
       if (h.elements.empty()) fail_line(name, line, "a property before any element");
@@ -803,9 +824,9 @@ void read_ply_binary(const std::string& bytes, const std::string& name, const Pl
         if (!p.list) {
           const size_t sz = ply_size(p.type);
           if (sz > size - pos)
-            fail_byte(name, pos,
-                      "unexpected end of file in property " + p.name + " of " + e.name + " " +
-                          num(i));
+            fail_byte(
+                name, pos,
+                "unexpected end of file in property " + p.name + " of " + e.name + " " + num(i));
           if (p.role != PlyRole::Skip) {
             const int a = static_cast<int>(p.role) - static_cast<int>(PlyRole::X);
             const double v = ply_real(p.type, data + pos, swap);
@@ -825,13 +846,12 @@ void read_ply_binary(const std::string& bytes, const std::string& name, const Pl
         pos += csz;
         if (len < 0)
           fail_byte(name, at,
-                    "negative length " + snum(len) + " of list " + p.name + " of " + e.name +
-                        " " + num(i));
+                    "negative length " + snum(len) + " of list " + p.name + " of " + e.name + " " +
+                        num(i));
         if (static_cast<uint64_t>(len) > (size - pos) / isz)
           fail_byte(name, at,
-                    "list " + p.name + " of " + e.name + " " + num(i) + " declares " +
-                        snum(len) + " items but only " + num(size - pos) +
-                        " bytes remain (truncated?)");
+                    "list " + p.name + " of " + e.name + " " + num(i) + " declares " + snum(len) +
+                        " items but only " + num(size - pos) + " bytes remain (truncated?)");
         if (p.role != PlyRole::Indices) {
           pos += static_cast<size_t>(len) * isz;
           continue;
@@ -874,8 +894,7 @@ void read_ply_ascii(const std::string& bytes, const std::string& name, const Ply
       bool first = true;
       for (const PlyProperty& p : e.props) {
         if (!first && !in.token_on_line())
-          in.fail("the line of " + e.name + " " + num(i) + " ends before its property " +
-                  p.name);
+          in.fail("the line of " + e.name + " " + num(i) + " ends before its property " + p.name);
         first = false;
         if (!p.list) {
           if (p.role == PlyRole::Skip) {
@@ -886,12 +905,11 @@ void read_ply_ascii(const std::string& bytes, const std::string& name, const Ply
           }
           continue;
         }
-        const int64_t len = in.integer(p.role == PlyRole::Indices ? "vertex count of face"
-                                                                  : "list length of item",
-                                       i);
+        const int64_t len = in.integer(
+            p.role == PlyRole::Indices ? "vertex count of face" : "list length of item", i);
         if (len < 0)
-          in.fail("negative length " + snum(len) + " of list " + p.name + " of " + e.name +
-                  " " + num(i));
+          in.fail("negative length " + snum(len) + " of list " + p.name + " of " + e.name + " " +
+                  num(i));
         if (p.role != PlyRole::Indices) {
           for (int64_t k = 0; k < len; ++k) {
             if (!in.token_on_line())
@@ -951,10 +969,14 @@ Surface read_surface_bytes(const std::string& bytes, const std::string& name,
   using namespace surface_io_detail;
   if (bytes.empty()) fail_file(name, "empty file");
   switch (format) {
-    case SurfaceFormat::Off: return read_off(bytes, name);
-    case SurfaceFormat::Obj: return read_obj(bytes, name);
-    case SurfaceFormat::Stl: return read_stl(bytes, name);
-    case SurfaceFormat::Ply: return read_ply(bytes, name);
+    case SurfaceFormat::Off:
+      return read_off(bytes, name);
+    case SurfaceFormat::Obj:
+      return read_obj(bytes, name);
+    case SurfaceFormat::Stl:
+      return read_stl(bytes, name);
+    case SurfaceFormat::Ply:
+      return read_ply(bytes, name);
   }
   throw Error(Error::Code::Internal, "read_surface_bytes: unknown format");
 }

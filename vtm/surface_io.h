@@ -18,8 +18,7 @@ SurfaceFormat surface_format_from_path(const std::string& path);
 // Parses the whole content of a file. name is used in messages only
 // ("name:LINE: ..." for text, "name: byte OFFSET: ..." for binary data).
 // Throws Error(BadInput) for malformed content.
-Surface read_surface_bytes(const std::string& bytes, const std::string& name,
-                           SurfaceFormat format);
+Surface read_surface_bytes(const std::string& bytes, const std::string& name, SurfaceFormat format);
 
 // The whole content of a file; throws Error(CannotOpen) with strerror when
 // it cannot be opened or read.

@@ -19,7 +19,7 @@ std::string hex_colour(Rgb c) {
 Rgb colour_map(double t) {
   // Nine evenly spaced stops of a viridis-like map.
   static const uint8_t kStops[9][3] = {
-      {68, 1, 84},   {71, 45, 123},  {59, 82, 139},  {44, 114, 142}, {33, 145, 140},
+      {68, 1, 84},    {71, 45, 123}, {59, 82, 139},  {44, 114, 142}, {33, 145, 140},
       {40, 174, 128}, {94, 201, 98}, {173, 220, 48}, {253, 231, 37},
   };
   if (!(t > 0)) t = 0;  // also NaN
@@ -41,12 +41,23 @@ std::string xml_escape(const std::string& s) {
   out.reserve(s.size());
   for (char ch : s) {
     switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += ch;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += ch;
     }
   }
   return out;
@@ -138,8 +149,9 @@ void SvgWriter::end_group() {
   --open_groups_;
 }
 
-void SvgWriter::colour_scale(double x, double y, double w, double h, int steps, const std::string& top,
-                             const std::string& bottom, const std::string& caption) {
+void SvgWriter::colour_scale(double x, double y, double w, double h, int steps,
+                             const std::string& top, const std::string& bottom,
+                             const std::string& caption) {
   steps = std::max(steps, 2);
   begin_group("legend");
   const double band = h / steps;

@@ -22,7 +22,9 @@ inline void cross(const double* u, const double* v, double* r) {
   r[1] = u[2] * v[0] - u[0] * v[2];
   r[2] = u[0] * v[1] - u[1] * v[0];
 }
-inline double dot(const double* u, const double* v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; }
+inline double dot(const double* u, const double* v) {
+  return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+}
 inline double norm(const double* u) { return std::sqrt(dot(u, u)); }
 
 }  // namespace vec3

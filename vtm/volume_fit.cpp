@@ -20,7 +20,8 @@ void cross(const double* u, const double* w, double* n) {
 
 }  // namespace volume_fit_detail
 
-size_t fit_boundary_volume(TetMesh& mesh, const std::vector<VertexFreedom>& freedom, const AabbTree& tree) {
+size_t fit_boundary_volume(TetMesh& mesh, const std::vector<VertexFreedom>& freedom,
+                           const AabbTree& tree) {
   using volume_fit_detail::cross;
   const size_t nv = mesh.num_vertices(), nf = mesh.triangles.size() / 3;
   std::vector<double>& P = mesh.points;
@@ -30,7 +31,8 @@ size_t fit_boundary_volume(TetMesh& mesh, const std::vector<VertexFreedom>& free
   for (size_t f = 0; f < nf; ++f) {
     const uint32_t* t = &mesh.triangles[3 * f];
     const double *a = &P[3 * size_t(t[0])], *b = &P[3 * size_t(t[1])], *c = &P[3 * size_t(t[2])];
-    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                 w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
     double n[3];
     cross(u, w, n);
     const double area2 = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);

@@ -27,6 +27,7 @@ namespace vtm {
 //          min(0.25, its value before) is halved, then given up. Returns the
 //          number of vertices moved.
 constexpr double kFloorRadiusRatio = 0.25;
-size_t fit_boundary_volume(TetMesh& mesh, const std::vector<VertexFreedom>& freedom, const AabbTree& tree);
+size_t fit_boundary_volume(TetMesh& mesh, const std::vector<VertexFreedom>& freedom,
+                           const AabbTree& tree);
 
 }  // namespace vtm

@@ -89,7 +89,8 @@ class WorstTetRepair {
   // smallest dihedral angle scaled so that the two floors coincide.
   double badness(const uint32_t* t) const {
     const TetShape s = tet_shape(point(t[0]), point(t[1]), point(t[2]), point(t[3]));
-    return std::min(s.radius_ratio, s.min_dihedral * options_.min_radius_ratio / options_.min_dihedral_degrees);
+    return std::min(s.radius_ratio,
+                    s.min_dihedral * options_.min_radius_ratio / options_.min_dihedral_degrees);
   }
 
   bool bad(const uint32_t* t) const { return badness(t) < options_.min_radius_ratio; }
@@ -230,7 +231,8 @@ class WorstTetRepair {
         const double w[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
         double m[3];
         vec3::cross(u, w, m);
-        const double side = m[0] * (pk[0] - pa[0]) + m[1] * (pk[1] - pa[1]) + m[2] * (pk[2] - pa[2]);
+        const double side =
+            m[0] * (pk[0] - pa[0]) + m[1] * (pk[1] - pa[1]) + m[2] * (pk[2] - pa[2]);
         const double sign = side > 0 ? -1.0 : 1.0;
         for (int j = 0; j < 3; ++j) n[j] += sign * m[j];
       }
@@ -243,8 +245,8 @@ class WorstTetRepair {
     const double start[3] = {x[0], x[1], x[2]};
     double worst0;
     if (!star_worst(v, &worst0)) return false;
-    const double edge =
-        mean_star_edge(mesh_.points, mesh_.tets, incident_.data() + first_[v], first_[v + 1] - first_[v], v);
+    const double edge = mean_star_edge(mesh_.points, mesh_.tets, incident_.data() + first_[v],
+                                       first_[v + 1] - first_[v], v);
     if (edge == 0) return false;
     double g[3];
     const double h = kGradientStep * edge;
@@ -257,7 +259,8 @@ class WorstTetRepair {
     if (on_surface) {
       double n[3];
       if (tree_ == nullptr || !boundary_normal(v, n)) return false;
-      const double gn = (g[0] * n[0] + g[1] * n[1] + g[2] * n[2]) / (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      const double gn =
+          (g[0] * n[0] + g[1] * n[1] + g[2] * n[2]) / (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
       for (int k = 0; k < 3; ++k) g[k] -= gn * n[k];
     }
     const double length = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
@@ -354,16 +357,16 @@ class WorstTetRepair {
   const WorstTetOptions& options_;
   const size_t nv_;
   std::vector<uint8_t> dead_;
-  std::unordered_map<Face, int, FaceHash> faces_;        // live tets per face
-  std::unordered_map<uint64_t, int> boundary_edges_;     // boundary faces per edge
-  std::vector<uint32_t> vertex_tets_;                    // live tets per vertex
-  std::vector<uint32_t> first_, incident_;               // vertex -> live tets
+  std::unordered_map<Face, int, FaceHash> faces_;     // live tets per face
+  std::unordered_map<uint64_t, int> boundary_edges_;  // boundary faces per edge
+  std::vector<uint32_t> vertex_tets_;                 // live tets per vertex
+  std::vector<uint32_t> first_, incident_;            // vertex -> live tets
 };
 
 }  // namespace worst_tets_detail
 
-WorstTetStats repair_worst_tets(TetMesh& mesh, std::vector<VertexFreedom>& freedom, const AabbTree* tree,
-                                const WorstTetOptions& options) {
+WorstTetStats repair_worst_tets(TetMesh& mesh, std::vector<VertexFreedom>& freedom,
+                                const AabbTree* tree, const WorstTetOptions& options) {
   if (freedom.size() != mesh.num_vertices())
     throw Error(Error::Code::Internal, "repair_worst_tets: one freedom per vertex expected");
   return worst_tets_detail::WorstTetRepair(mesh, freedom, tree, options).run();

@@ -53,7 +53,7 @@ struct WorstTetStats {
 // Output:  mesh repaired in place: dead tets removed (tet_refs follow),
 //          mesh.triangles recomputed when a tet was peeled, unused vertices
 //          dropped (the others keep their order; freedom follows them).
-WorstTetStats repair_worst_tets(TetMesh& mesh, std::vector<VertexFreedom>& freedom, const AabbTree* tree,
-                                const WorstTetOptions& options = {});
+WorstTetStats repair_worst_tets(TetMesh& mesh, std::vector<VertexFreedom>& freedom,
+                                const AabbTree* tree, const WorstTetOptions& options = {});
 
 }  // namespace vtm

@@ -13,8 +13,7 @@
 
 int main(int argc, char** argv) {
   try {
-    const vtm::Surface surface =
-        argc > 1 ? vtm::read_surface(argv[1]) : vtm::make_sphere(1.0, 4);
+    const vtm::Surface surface = argc > 1 ? vtm::read_surface(argv[1]) : vtm::make_sphere(1.0, 4);
     const char* out = argc > 2 ? argv[2] : "sphere.mesh";
 
     // The surface as Eigen matrices, as a libigl user would have it.

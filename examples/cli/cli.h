@@ -54,10 +54,10 @@ int run_quality(Args& args);
 // One `vtm mesh` run: the library options and what the CLI adds.
 struct MeshRun {
   vtm::Options options;
-  std::string output;   // mesh file ("" = none)
-  std::string json;     // report as JSON ("" = none, "-" = stdout)
+  std::string output;  // mesh file ("" = none)
+  std::string json;    // report as JSON ("" = none, "-" = stdout)
   bool msh22 = false, quiet = false, verbose = false;
-  Pictures pictures;    // --histogram, --cutaway ("" = none)
+  Pictures pictures;  // --histogram, --cutaway ("" = none)
 };
 
 // Meshes surface (named `name` in the report), writes run.output and

@@ -34,7 +34,7 @@ struct InspectArgs {
   bool json = false;
   double feature_angle = 20.0;  // degrees; 0 turns feature detection off
   bool allow_self_intersections = false;
-  vtm::Options scale;           // vertices / edge_length: the scale features are judged at
+  vtm::Options scale;  // vertices / edge_length: the scale features are judged at
 };
 
 InspectArgs parse_inspect_args(Args& args) {
@@ -208,13 +208,17 @@ void print_text(const Inspection& r) {
     line(label.c_str(), v);
   }
   line("volume", fmt("%.9g", rep.volume));
-  line("bounding box min", fmt("%.9g", rep.lo[0]) + " " + fmt("%.9g", rep.lo[1]) + " " + fmt("%.9g", rep.lo[2]));
-  line("bounding box max", fmt("%.9g", rep.hi[0]) + " " + fmt("%.9g", rep.hi[1]) + " " + fmt("%.9g", rep.hi[2]));
+  line("bounding box min",
+       fmt("%.9g", rep.lo[0]) + " " + fmt("%.9g", rep.lo[1]) + " " + fmt("%.9g", rep.lo[2]));
+  line("bounding box max",
+       fmt("%.9g", rep.hi[0]) + " " + fmt("%.9g", rep.hi[1]) + " " + fmt("%.9g", rep.hi[2]));
   line("bounding box diagonal", fmt("%.9g", diagonal(rep)));
-  line("feature angle", r.feature_angle > 0 ? fmt("%g", r.feature_angle) + " degrees" : std::string("off"));
+  line("feature angle",
+       r.feature_angle > 0 ? fmt("%g", r.feature_angle) + " degrees" : std::string("off"));
   line("feature scale", fmt("%.9g", r.feature_scale) + " (target edge length)");
-  line("crease edges", count(r.crease_edges) + " kept of " + count(r.crease_candidates) + " sharp edges; dropped: " +
-                           count(r.smooth_at_scale) + " not sharp at the scale, " + count(r.short_dropped) +
+  line("crease edges", count(r.crease_edges) + " kept of " + count(r.crease_candidates) +
+                           " sharp edges; dropped: " + count(r.smooth_at_scale) +
+                           " not sharp at the scale, " + count(r.short_dropped) +
                            " short and isolated");
   line("crease polylines", count(r.crease_polylines));
   line("corners", count(r.corners));
@@ -238,13 +242,27 @@ std::string json_string(const std::string& s) {
   std::string out = "\"";
   for (unsigned char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\b':
+        out += "\\b";
+        break;
+      case '\f':
+        out += "\\f";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -259,7 +277,9 @@ std::string json_string(const std::string& s) {
 }
 
 // %.17g (reads back bitwise equal); JSON has no inf or NaN: null.
-std::string json_number(double x) { return std::isfinite(x) ? fmt("%.17g", x) : std::string("null"); }
+std::string json_number(double x) {
+  return std::isfinite(x) ? fmt("%.17g", x) : std::string("null");
+}
 
 std::string json_point(const double* p) {
   return "[" + json_number(p[0]) + ", " + json_number(p[1]) + ", " + json_number(p[2]) + "]";
@@ -311,11 +331,13 @@ void print_json(const Inspection& r) {
   key("lfs_median", json_number(r.lfs_median));
   key("lfs_max", json_number(r.lfs_max));
   std::string repairs = "[";
-  for (size_t i = 0; i < rep.repairs.size(); ++i) repairs += (i ? ", " : "") + json_string(rep.repairs[i]);
+  for (size_t i = 0; i < rep.repairs.size(); ++i)
+    repairs += (i ? ", " : "") + json_string(rep.repairs[i]);
   key("repairs", repairs + "]");
-  key("seconds", "{\"read\": " + json_number(r.t_read) + ", \"check\": " + json_number(r.t_check) +
-                     ", \"features\": " + json_number(r.t_features) + ", \"lfs\": " + json_number(r.t_lfs) +
-                     "}",
+  key("seconds",
+      "{\"read\": " + json_number(r.t_read) + ", \"check\": " + json_number(r.t_check) +
+          ", \"features\": " + json_number(r.t_features) + ", \"lfs\": " + json_number(r.t_lfs) +
+          "}",
       true);
   o += "}\n";
   std::fputs(o.c_str(), stdout);

@@ -105,19 +105,20 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
     std::printf("vtm %s mesh: %s -> %s\n", vtm::version(), name.c_str(),
                 run.output.empty() ? "(not written)" : run.output.c_str());
     for (const std::string& r : info.repairs) std::printf("  input repair: %s\n", r.c_str());
-    std::printf("  features         %zu crease edges, %zu corners", info.crease_edges, info.corners);
+    std::printf("  features         %zu crease edges, %zu corners", info.crease_edges,
+                info.corners);
     if (info.crease_candidates > info.crease_edges)
-      std::printf(" (%zu more sharp edges dropped: not sharp at the scale %.3g, or short and isolated)",
-                  info.crease_candidates - info.crease_edges, info.feature_scale);
+      std::printf(
+          " (%zu more sharp edges dropped: not sharp at the scale %.3g, or short and isolated)",
+          info.crease_candidates - info.crease_edges, info.feature_scale);
     std::printf("\n");
     std::printf("  quadrature       %zu surface, %zu crease samples\n", info.surface_samples,
                 info.crease_samples);
     std::printf("  sizing grid      %d x %d x %d, lfs %.3g .. %.3g (median %.3g)\n", info.grid[0],
                 info.grid[1], info.grid[2], info.lfs_min, info.lfs_max, info.lfs_median);
-    std::printf("  optimisation     %d iterations (last max move %.2e of the edge length)", info.iterations,
-                info.last_move);
-    if (options.over_relaxation != 1.0)
-      std::printf(", over-relaxed %g", options.over_relaxation);
+    std::printf("  optimisation     %d iterations (last max move %.2e of the edge length)",
+                info.iterations, info.last_move);
+    if (options.over_relaxation != 1.0) std::printf(", over-relaxed %g", options.over_relaxation);
     std::printf("\n");
     if (info.slivers_before)
       std::printf("  sliver removal   %zu tets below radius ratio 0.4 -> %zu, %zu vertex moves\n",
@@ -132,18 +133,21 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
                   info.captures_refused, info.late_captures);
     }
     if (info.selective_from)
-      std::printf("  selective        from iteration %d (%zu vertex updates in all)\n", info.selective_from,
-                  info.vertex_updates);
-    if (info.teleported) std::printf("  teleportation    %zu vertices moved to bad interior tets\n", info.teleported);
+      std::printf("  selective        from iteration %d (%zu vertex updates in all)\n",
+                  info.selective_from, info.vertex_updates);
+    if (info.teleported)
+      std::printf("  teleportation    %zu vertices moved to bad interior tets\n", info.teleported);
     if (info.bad_tets_before)
-      std::printf("  quality floor    %zu bad tets (radius ratio < 0.25 or dihedral < 12 degrees) -> %zu: "
-                  "%zu peeled off the boundary, %zu vertex moves, %zu crease or corner vertices released\n",
-                  info.bad_tets_before, info.bad_tets_after, info.peeled_tets, info.floor_moves,
-                  info.features_released);
+      std::printf(
+          "  quality floor    %zu bad tets (radius ratio < 0.25 or dihedral < 12 degrees) -> %zu: "
+          "%zu peeled off the boundary, %zu vertex moves, %zu crease or corner vertices released\n",
+          info.bad_tets_before, info.bad_tets_after, info.peeled_tets, info.floor_moves,
+          info.features_released);
     if (info.dropped_vertices || info.refilled_vertices || info.islands_dropped)
-      std::printf("  extraction       %zu vertices left outside the mesh were dropped (%zu put back inside "
-                  "before), %zu small pieces cut off thin parts dropped\n",
-                  info.dropped_vertices, info.refilled_vertices, info.islands_dropped);
+      std::printf(
+          "  extraction       %zu vertices left outside the mesh were dropped (%zu put back inside "
+          "before), %zu small pieces cut off thin parts dropped\n",
+          info.dropped_vertices, info.refilled_vertices, info.islands_dropped);
     print_quality_report(stdout, report);
   }
   if (!run.json.empty()) {
@@ -151,14 +155,16 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
     // The mesher's own figures, after the report's keys.
     const size_t close = json.rfind('}');
     char extra[256];
-    std::snprintf(extra, sizeof extra,
-                  ", \"features\": {\"crease_edges\": %zu, \"corners\": %zu, \"crease_candidates\": %zu, "
-                  "\"scale\": %.17g}, \"dropped_vertices\": %zu, \"edge_scale\": %.17g",
-                  info.crease_edges, info.corners, info.crease_candidates, info.feature_scale,
-                  info.dropped_vertices, info.edge_scale);
+    std::snprintf(
+        extra, sizeof extra,
+        ", \"features\": {\"crease_edges\": %zu, \"corners\": %zu, \"crease_candidates\": %zu, "
+        "\"scale\": %.17g}, \"dropped_vertices\": %zu, \"edge_scale\": %.17g",
+        info.crease_edges, info.corners, info.crease_candidates, info.feature_scale,
+        info.dropped_vertices, info.edge_scale);
     std::string warnings = ", \"warnings\": [";
     for (size_t i = 0; i < info.warnings.size(); ++i)
-      warnings += (i ? ", \"" : "\"") + info.warnings[i] + "\"";  // plain text: no quotes or backslashes
+      warnings +=
+          (i ? ", \"" : "\"") + info.warnings[i] + "\"";  // plain text: no quotes or backslashes
     warnings += "]";
     if (close != std::string::npos) json.insert(close, extra + warnings);
     if (run.json == "-") {

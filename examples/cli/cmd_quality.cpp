@@ -75,7 +75,8 @@ int run_quality(Args& args) {
     }
   }
   if (mesh_path.empty()) throw UsageError{"quality: no mesh file given"};
-  if (have_surface && surface_path.empty()) throw UsageError{"quality: --surface needs a file name"};
+  if (have_surface && surface_path.empty())
+    throw UsageError{"quality: --surface needs a file name"};
   check_pictures("quality", pictures);
   if (!compare_path.empty() && pictures.histogram.empty())
     throw UsageError{"quality: --compare needs --histogram FILE.svg"};

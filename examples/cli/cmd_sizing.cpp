@@ -124,7 +124,8 @@ int run_sizing(Args& args) {
     const char c = char(std::tolower((unsigned char)slice_arg[0]));
     axis = c == 'x' ? 0 : c == 'y' ? 1 : c == 'z' ? 2 : -1;
   }
-  if (axis < 0) throw UsageError{"sizing: --slice must be x=VALUE, y=VALUE or z=VALUE: '" + slice_arg + "'"};
+  if (axis < 0)
+    throw UsageError{"sizing: --slice must be x=VALUE, y=VALUE or z=VALUE: '" + slice_arg + "'"};
   const std::string value_text = slice_arg.substr(2);
   char* end = nullptr;
   const double value = std::strtod(value_text.c_str(), &end);
@@ -139,8 +140,9 @@ int run_sizing(Args& args) {
   const double lo = domain.report.lo[axis], hi = domain.report.hi[axis];
   if (!(value >= lo && value <= hi)) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "sizing: --slice %c=%g is outside the bounding box [%g, %g] of %s",
-                  "xyz"[axis], value, lo, hi, input.c_str());
+    std::snprintf(buf, sizeof buf,
+                  "sizing: --slice %c=%g is outside the bounding box [%g, %g] of %s", "xyz"[axis],
+                  value, lo, hi, input.c_str());
     throw UsageError{buf};
   }
   const vtm::SizingGrid field = vtm::build_sizing(domain, options, options.vertices, info);
@@ -158,7 +160,8 @@ int run_sizing(Args& args) {
   slice.scale_lo = range_lo;
   slice.scale_hi = range_hi;
   char title[160];
-  std::snprintf(title, sizeof title, "mu on %c = %g, K = %g", "xyz"[axis], value, options.gradation);
+  std::snprintf(title, sizeof title, "mu on %c = %g, K = %g", "xyz"[axis], value,
+                options.gradation);
   vtm::write_slice_picture(output, slice, title);
   const double t3 = now_seconds();
 
@@ -167,26 +170,30 @@ int run_sizing(Args& args) {
     std::printf("{\"input\": %s, \"output\": %s, \"gradation\": %.17g, \"vertices\": %zu,\n",
                 json_string(input).c_str(), json_string(output).c_str(), options.gradation,
                 options.vertices);
-    std::printf(" \"grid\": [%d, %d, %d], \"cell\": %.17g, \"inside_nodes\": %zu,\n", g.n[0], g.n[1],
-                g.n[2], g.h, inside_nodes);
-    std::printf(" \"mu_min\": %.9g, \"mu_max\": %.9g, \"lfs_min\": %.9g, \"lfs_max\": %.9g,\n", mu_lo,
-                mu_hi, info.lfs_min, info.lfs_max);
-    std::printf(" \"slice\": {\"axis\": \"%c\", \"value\": %.17g, \"cells\": [%d, %d], \"inside_cells\": %zu, "
-                "\"mu_min\": %.9g, \"mu_max\": %.9g, \"trace_polylines\": %zu},\n",
-                "xyz"[axis], value, slice.nu, slice.nv, slice.inside_cells, slice.mu_min, slice.mu_max,
-                slice.trace.size());
-    std::printf(" \"seconds\": {\"surface\": %.6f, \"sizing\": %.6f, \"picture\": %.6f}}\n", t1 - t0,
-                t2 - t1, t3 - t2);
+    std::printf(" \"grid\": [%d, %d, %d], \"cell\": %.17g, \"inside_nodes\": %zu,\n", g.n[0],
+                g.n[1], g.n[2], g.h, inside_nodes);
+    std::printf(" \"mu_min\": %.9g, \"mu_max\": %.9g, \"lfs_min\": %.9g, \"lfs_max\": %.9g,\n",
+                mu_lo, mu_hi, info.lfs_min, info.lfs_max);
+    std::printf(
+        " \"slice\": {\"axis\": \"%c\", \"value\": %.17g, \"cells\": [%d, %d], \"inside_cells\": "
+        "%zu, "
+        "\"mu_min\": %.9g, \"mu_max\": %.9g, \"trace_polylines\": %zu},\n",
+        "xyz"[axis], value, slice.nu, slice.nv, slice.inside_cells, slice.mu_min, slice.mu_max,
+        slice.trace.size());
+    std::printf(" \"seconds\": {\"surface\": %.6f, \"sizing\": %.6f, \"picture\": %.6f}}\n",
+                t1 - t0, t2 - t1, t3 - t2);
     return kOk;
   }
-  std::printf("grid        %d x %d x %d nodes, cell %.6g, %zu inside\n", g.n[0], g.n[1], g.n[2], g.h,
-              inside_nodes);
+  std::printf("grid        %d x %d x %d nodes, cell %.6g, %zu inside\n", g.n[0], g.n[1], g.n[2],
+              g.h, inside_nodes);
   std::printf("mu inside   min %.6g, max %.6g (K = %g; lfs %.6g .. %.6g)\n", mu_lo, mu_hi,
               options.gradation, info.lfs_min, info.lfs_max);
-  std::printf("slice       %c = %g: %d x %d cells, %zu inside, mu %.6g .. %.6g, %zu trace polylines\n",
-              "xyz"[axis], value, slice.nu, slice.nv, slice.inside_cells, slice.mu_min, slice.mu_max,
-              slice.trace.size());
-  std::printf("time        surface %.3f s, sizing %.3f s, picture %.3f s\n", t1 - t0, t2 - t1, t3 - t2);
+  std::printf(
+      "slice       %c = %g: %d x %d cells, %zu inside, mu %.6g .. %.6g, %zu trace polylines\n",
+      "xyz"[axis], value, slice.nu, slice.nv, slice.inside_cells, slice.mu_min, slice.mu_max,
+      slice.trace.size());
+  std::printf("time        surface %.3f s, sizing %.3f s, picture %.3f s\n", t1 - t0, t2 - t1,
+              t3 - t2);
   std::printf("wrote       %s\n", output.c_str());
   return kOk;
 }

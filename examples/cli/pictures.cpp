@@ -54,7 +54,8 @@ bool parse_picture_option(const std::string& option, Args& args, Pictures& p) {
   } else {
     return false;
   }
-  if ((option == "--histogram" || option == "--cutaway") && (option == "--histogram" ? p.histogram : p.cutaway).empty())
+  if ((option == "--histogram" || option == "--cutaway") &&
+      (option == "--histogram" ? p.histogram : p.cutaway).empty())
     throw UsageError{"option " + option + " needs a file name"};
   return true;
 }

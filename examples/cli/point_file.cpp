@@ -84,14 +84,15 @@ class LineReader {
   }
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw vtm::Error(vtm::Error::Code::BadInput,
-                     path_ + ":" + std::to_string(line_) + ": " + what);
+    throw vtm::Error(vtm::Error::Code::BadInput, path_ + ":" + std::to_string(line_) + ": " + what);
   }
 
   size_t bytes() const { return text_.size(); }
 
  private:
-  static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+  static bool is_space(char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+  }
   const std::string& path_;
   const std::string& text_;
   size_t pos_ = 0;
@@ -176,9 +177,9 @@ std::vector<double> read_points(const std::string& path) {
   long long first_index = 0;
   for (long long i = 0; i < n; ++i) {
     if (!in.next_line())
-      throw vtm::Error(vtm::Error::Code::BadInput,
-                       path + ": the file ends after " + std::to_string(i) + " of " +
-                           std::to_string(n) + " points");
+      throw vtm::Error(vtm::Error::Code::BadInput, path + ": the file ends after " +
+                                                       std::to_string(i) + " of " +
+                                                       std::to_string(n) + " points");
     const size_t want = size_t(4 + attributes + markers);
     if (in.num_tokens() != want)
       in.fail("expected " + std::to_string(want) + " fields, found " +
@@ -188,8 +189,8 @@ std::vector<double> read_points(const std::string& path) {
       if (index != 0 && index != 1) in.fail("the first point index must be 0 or 1");
       first_index = index;
     } else if (index != first_index + i) {
-      in.fail("point index " + std::to_string(index) + " where " +
-              std::to_string(first_index + i) + " was expected");
+      in.fail("point index " + std::to_string(index) + " where " + std::to_string(first_index + i) +
+              " was expected");
     }
     read_xyz(in, 1, xyz);
   }

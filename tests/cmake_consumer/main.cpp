@@ -15,9 +15,11 @@ int main() {
   o.gradation = 0;
   const vtm::TetMesh m = vtm::mesh(vtm::make_torus(1.0, 0.4, 24, 12), o);
   const vtm::QualityReport r = vtm::quality_report(m);
-  std::printf("vtm %s: %zu tets; torus: %zu tets, radius ratio min %.3f mean %.3f\n", vtm::version(),
-              dt.num_finite_tets(), r.tets, r.radius_ratio_min, r.radius_ratio_mean);
-  return dt.num_finite_tets() >= 5 && dt.check().empty() && vtm::check_mesh(m).empty() && r.problems.empty()
+  std::printf("vtm %s: %zu tets; torus: %zu tets, radius ratio min %.3f mean %.3f\n",
+              vtm::version(), dt.num_finite_tets(), r.tets, r.radius_ratio_min,
+              r.radius_ratio_mean);
+  return dt.num_finite_tets() >= 5 && dt.check().empty() && vtm::check_mesh(m).empty() &&
+                 r.problems.empty()
              ? 0
              : 1;
 }
