@@ -122,11 +122,9 @@ struct Options {
   // every refinement_iterations iterations, until the budget is reached;
   // then run `iterations` more. Used from refinement_min_vertices up; never:
   // all vertices from the start. automatic uses it when the surface has
-  // sharp features (creases or corners): there it lifts the quality
-  // (radius ratio min / mean: fandisk 0.415 / 0.892 -> 0.492 / 0.896,
-  // joint 0.399 / 0.874 -> 0.515 / 0.883), while on smooth surfaces it gives
-  // about the same quality in more time (bunny00 49K: 0.894 either way in
-  // 1.5x the time; torus 0.904 -> 0.907 in 1.07x).
+  // sharp features (creases or corners): there it lifts the quality, while
+  // on smooth surfaces it gives about the same quality in more time
+  // (measured: README, "The tricks of §3.6").
   enum class Refinement { automatic, always, never };
   Refinement refinement = Refinement::automatic;
   double refinement_growth = 0.5;
@@ -153,32 +151,30 @@ struct Options {
   // vertex to at least capture_area of a typical boundary vertex's share
   // of the surface. Most vertices that take less are interior vertices of
   // the first layer touching a gap; jumping onto the surface they leave
-  // slivers behind (mean radius ratio, bunny00 49K, K = 1: 0.892 -> 0.894;
-  // it rises on every bench model). 0 gives the paper's rule: any
+  // slivers behind (the mean radius ratio rises on every bench model:
+  // README, "The tricks of §3.6"). 0 gives the paper's rule: any
   // quadrature sample makes its nearest vertex a boundary vertex.
   double capture_area = 0.1;
   // Over-relaxation (beyond the paper): in the first 75% of the iterations
   // of each stage, an interior vertex moves over_relaxation times its Eq. 8
   // step. It converges in fewer iterations: 40 iterations at 1.2 give a
-  // better mesh than 50 at 1 (mean radius ratio over 3 seeds: bunny00 49K,
-  // K = 1, 0.888 -> 0.894; torus 0.898 -> 0.905; fandisk 0.892 -> 0.896;
-  // joint 0.883 -> 0.882). In (0, 2); 1 gives the paper's update.
+  // better mesh than 50 at 1 (README, "The tricks of §3.6"). In (0, 2); 1
+  // gives the paper's update.
   double over_relaxation = 1.2;
   // After the optimisation, move the vertices of the remaining slivers
   // (inside tets with radius ratio below 0.4) to nearby positions that
   // improve their worst tet, judged by the local Delaunay; boundary vertices
   // move in their tangent plane. Off by default: the improvement after the
   // extraction (below) removes the slivers too, and with it this pass no
-  // longer pays (bench models: the same mean, a worst tet as often worse as
-  // better; bunny00 49K: 6% more time; 10^6 vertices: worst tet 0.36 ->
-  // 0.40 for 13% more time).
+  // longer pays (the same mean, a worst tet as often worse as better, more
+  // time: README, "The tricks of §3.6").
   bool sliver_removal = false;
   // After the extraction, improve the mesh beyond Delaunay: remove interior
   // edges whose tets are better re-triangulated (3-2 and larger flips), and
   // smooth the vertices (interior ones freely, surface ones on the input
   // surface; crease and corner vertices stay). Each change raises the mean
-  // radius ratio and lowers no local minimum (bunny00 49K, K = 1: mean
-  // radius ratio 0.882 -> 0.894, worst tet 0.009 -> 0.45). Then the
+  // radius ratio and lowers no local minimum (README, "The tricks of
+  // §3.6": no improvement). Then the
   // boundary's volume is fitted (surface vertices moved off the surface by
   // the chord gap of their triangles, so that a curved domain keeps its
   // volume) and the quality floor repairs the tets still below radius ratio

@@ -79,13 +79,13 @@ struct Features {
 //          20 degrees; fitting them would pin vertices on noise). 0 keeps
 //          every crease.
 // Complexity: O(T log T).
-Features detect_features(const Surface& s, double angle_degrees = 20.0,
+Features detect_features(const Surface& s, double angle_degrees = Options().feature_angle,
                          double min_isolated_length = 0.05);
 
 // How detect_features judges an edge.
 struct FeatureOptions {
   // The crease angle (degrees); 0 or less turns detection off.
-  double angle_degrees = 20.0;
+  double angle_degrees = Options().feature_angle;
   // The target edge length of the mesh, or 0. When > 0 an edge that is
   // sharp between its two triangles is a crease only if it is sharp at this
   // scale too: the mean normals of the surface on its two sides, over a

@@ -25,7 +25,7 @@ struct LfsOptions {
   double kappa = 0.5;
   // Edges whose dihedral angle (between the face normals) exceeds this are
   // sharp creases, as in detect_features; 0 makes every edge smooth.
-  double feature_angle_degrees = 20.0;
+  double feature_angle_degrees = Options().feature_angle;
   // The creases the mesher fits (vertex pairs a < b sorted by (a, b), as
   // Features::edges), or null. When given, they are the sharp edges instead
   // of the angle test, and the medial sheets that only they make are no

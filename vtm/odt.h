@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "../delaunay/delaunay.h"
+#include "../vtm.h"
 #include "aabb_tree.h"
 #include "quadrature.h"
 
@@ -18,11 +19,13 @@ namespace vtm {
 // or a user's function).
 using SizingFunction = std::function<double(const double*)>;
 
+// The defaults of the fields that vtm::Options also has are Options' own
+// (one place for every default); the mesher sets them from the caller's.
 struct OdtOptions {
-  int max_iterations = 50;
+  int max_iterations = Options().iterations;
   // Stop when no vertex moves more than tolerance times the target edge
   // length (edge_scale * mu, or mu when edge_scale is 0) at its position.
-  double tolerance = 1e-3;
+  double tolerance = Options().tolerance;
   // The edge length the budget asks for, in units of mu: a good mesh has
   // edges of about edge_scale * mu(x) near x. 0 = unknown (no balancing).
   double edge_scale = 0;
@@ -57,16 +60,15 @@ struct OdtOptions {
   // captures per iteration to the last one). Below the threshold its
   // samples are left out of that iteration's CCVT. 0 gives the paper's
   // rule (any sample makes a boundary vertex).
-  double capture_area = 0.1;
+  double capture_area = Options().capture_area;
   // Over-relaxation of the interior moves (beyond the paper): for the first
   // over_relaxation_until (a fraction of max_iterations) iterations, an
   // interior vertex goes over_relaxation times its Eq. 8 step, x + w (x* - x).
-  // Like over-relaxed Lloyd iterations, this converges in fewer iterations
-  // (bunny00 49K, K = 1, 40 iterations at w = 1.2: mean radius ratio 0.894,
-  // against 0.888 after 50 at w = 1); w > 1 to the end keeps the vertices
-  // from settling (w = 1.3: 0.84), hence the cut-off. 1 gives the paper's
+  // Like over-relaxed Lloyd iterations, this converges in fewer iterations;
+  // w > 1 to the end keeps the vertices from settling, hence the cut-off
+  // (measured in the README's table of the tricks). 1 gives the paper's
   // update.
-  double over_relaxation = 1.0;
+  double over_relaxation = Options().over_relaxation;
   double over_relaxation_until = 0.75;
   // Selective optimisation (§3.6): once the bulk of the vertices (the 90th
   // percentile of the moves) moves less than selective_move edge lengths,
@@ -75,7 +77,7 @@ struct OdtOptions {
   // selective_ratio, and
   // their Delaunay neighbours; the quadrature re-assigns only the samples
   // of vertices next to one that moved. Off: selective_move = 0.
-  double selective_move = 0;
+  double selective_move = Options().selective_move;
   double selective_ratio = 0.3;
   // Teleportation (§3.6): every teleport_every iterations after boundary
   // balancing, up to teleport_until (a fraction of max_iterations), the
@@ -83,7 +85,7 @@ struct OdtOptions {
   // densest spots) move to the centroids of the interior tets (four
   // interior vertices) with the worst radius ratio, if below
   // teleport_ratio; at most max(1, n / 1000) per round. 0 turns it off.
-  int teleport_every = 0;
+  int teleport_every = Options().teleport_every;
   double teleport_until = 0.8;
   double teleport_ratio = 0.3;
   // Threads for the data-parallel passes (0: the hardware's, at most 8).
