@@ -13,35 +13,14 @@
 
 #include "vtm.h"
 #include "vtm/surface_check.h"
+#include "test_util.h"
 
 namespace {
 
 const double kPi = 3.141592653589793;
 
-double signed_volume(const vtm::Surface& s) {
-  double v = 0;
-  for (size_t f = 0; f < s.num_triangles(); ++f) {
-    const double* a = &s.points[3 * s.triangles[3 * f]];
-    const double* b = &s.points[3 * s.triangles[3 * f + 1]];
-    const double* c = &s.points[3 * s.triangles[3 * f + 2]];
-    v += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-         a[2] * (b[0] * c[1] - b[1] * c[0]);
-  }
-  return v / 6;
-}
-
-// Every directed edge once and its reverse once.
-bool closed_and_oriented(const vtm::Surface& s) {
-  std::map<std::pair<uint32_t, uint32_t>, int> count;
-  for (size_t f = 0; f < s.num_triangles(); ++f)
-    for (int k = 0; k < 3; ++k) ++count[{s.triangles[3 * f + k], s.triangles[3 * f + (k + 1) % 3]}];
-  for (const auto& [edge, n] : count) {
-    if (n != 1) return false;
-    auto back = count.find({edge.second, edge.first});
-    if (back == count.end() || back->second != 1) return false;
-  }
-  return true;
-}
+using vtm_test::closed_and_oriented;
+using vtm_test::signed_volume;
 
 vtm::Surface translated(vtm::Surface s, double dx, double dy, double dz) {
   for (size_t i = 0; i < s.num_vertices(); ++i) {
