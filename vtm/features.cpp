@@ -40,6 +40,28 @@ EdgeAdjacency edge_adjacency(const Surface& s) {
   return adj;
 }
 
+std::vector<uint32_t> edge_indices(const EdgeAdjacency& adj, const std::vector<uint32_t>& pairs) {
+  std::vector<uint32_t> out;
+  out.reserve(pairs.size() / 2);
+  const size_t ne = adj.num_edges();
+  for (size_t i = 0; 2 * i + 1 < pairs.size(); ++i) {
+    const uint32_t a = pairs[2 * i], b = pairs[2 * i + 1];
+    // adj.edges is sorted by (a, b): binary search over the edge indices.
+    size_t lo = 0, hi = ne;
+    while (lo < hi) {
+      const size_t mid = (lo + hi) / 2;
+      const uint32_t ma = adj.edges[2 * mid], mb = adj.edges[2 * mid + 1];
+      if (ma < a || (ma == a && mb < b))
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    if (lo < ne && adj.edges[2 * lo] == a && adj.edges[2 * lo + 1] == b)
+      out.push_back(uint32_t(lo));
+  }
+  return out;
+}
+
 namespace features_detail {
 
 // detect_features without the filters; crease edges listed in `dropped`
@@ -315,13 +337,7 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
   if (options.scale > 0) {
     const FaceFrames frames = face_frames(s, adj);
     // Candidate edges in adjacency numbering (f.edges is a sorted subset).
-    std::vector<uint32_t> cand;
-    cand.reserve(f.num_edges());
-    for (size_t e = 0, i = 0; e < adj.num_edges() && i < f.num_edges(); ++e)
-      if (adj.edges[2 * e] == f.edges[2 * i] && adj.edges[2 * e + 1] == f.edges[2 * i + 1]) {
-        cand.push_back(uint32_t(e));
-        ++i;
-      }
+    const std::vector<uint32_t> cand = edge_indices(adj, f.edges);
     const double threshold = angle_degrees * 3.141592653589793 / 180.0;
     std::vector<uint8_t> keep(cand.size(), 1);
     const unsigned threads = options.threads > 0 ? unsigned(options.threads) : engine_threads();

@@ -30,6 +30,11 @@ constexpr uint32_t kNoFace = 0xFFFFFFFFu;
 // Complexity: O(T log T) for T triangles (one sort of the half-edges).
 EdgeAdjacency edge_adjacency(const Surface& s);
 
+// The indices in adj of the edges listed in pairs (2 per edge, a < b, as
+// Features::edges), in the order of pairs; pairs that are no edge of adj
+// are skipped.
+std::vector<uint32_t> edge_indices(const EdgeAdjacency& adj, const std::vector<uint32_t>& pairs);
+
 // The sharp features of a surface. Polyline p has the vertices
 // polyline_vertices[polyline_offsets[p] .. polyline_offsets[p+1]) in order
 // along the crease, and the crease edges between consecutive ones at

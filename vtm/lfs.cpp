@@ -508,17 +508,8 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
   // The sharp edges: the given creases, else those above the angle.
   const double crease_angle = options.feature_angle_degrees * 3.141592653589793 / 180.0;
   std::vector<uint8_t> is_crease(adj.num_edges(), 0);
-  if (options.creases) {
-    const std::vector<uint32_t>& c = *options.creases;
-    for (size_t e = 0, i = 0; e < adj.num_edges() && 2 * i < c.size(); ++e) {
-      while (2 * i < c.size() &&
-             (c[2 * i] < adj.edges[2 * e] ||
-              (c[2 * i] == adj.edges[2 * e] && c[2 * i + 1] < adj.edges[2 * e + 1])))
-        ++i;
-      if (2 * i < c.size() && c[2 * i] == adj.edges[2 * e] && c[2 * i + 1] == adj.edges[2 * e + 1])
-        is_crease[e] = 1;
-    }
-  }
+  if (options.creases)
+    for (uint32_t e : edge_indices(adj, *options.creases)) is_crease[e] = 1;
   std::vector<double> bend(nt, 0.0);
   for (size_t e = 0; e < adj.num_edges(); ++e) {
     if (!adj.manifold[e]) continue;
