@@ -253,59 +253,39 @@ SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, 
   return field;
 }
 
-TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
-  using namespace mesher_detail;
-  check_options(options);
-  MeshInfo info;
-  Clock clock(info);
+namespace mesher_detail {
 
-  // §3.1-3.2: the input boundary, validated and repaired; its sharp
-  // features and local feature size.
-  report(options, "surface");
-  // A uniform field (K = 0) is a constant whatever the lfs: skip it.
-  const Domain domain =
-      prepare_domain(input, options, info, options.sizing || options.gradation > 0);
-  const AabbTree& tree = domain.tree;
-  const Surface& surface = domain.surface;
-  const Features& features = domain.features;
-  clock.lap("surface");
+// What the stages after the sizing read.
+struct MeshContext {
+  const Options& options;
+  const Domain& domain;
+  const SizingGrid& field;
+  const SizingFunction& mu;
+};
 
-  // §3.3: the sizing field on a grid, by fast marching from the boundary.
-  report(options, "sizing");
-  const size_t budget_guess = options.edge_length > 0 ? size_t(1) << 16 : options.vertices;
-  const SizingGrid field = build_sizing(domain, options, budget_guess, info);
+// The vertex count: the budget, or what the edge length asks for.
+size_t vertex_count(const Options& options, const SizingGrid& field) {
+  if (options.edge_length <= 0) return options.vertices;
   const GridSpec& grid = field.grid;
-  const SizingFunction mu =
-      options.sizing ? SizingFunction(options.sizing)
-                     : SizingFunction([&field](const double* p) { return field.eval(p); });
-  clock.lap("sizing");
+  double mu_min = INFINITY, mass = 0;
+  const double dv = grid.h * grid.h * grid.h;
+  for (size_t node = 0; node < grid.num_nodes(); ++node)
+    if (field.inside[node]) {
+      const double m = field.mu[node];
+      mu_min = std::min(mu_min, m);
+      mass += dv / (m * m * m);
+    }
+  const double scale = options.edge_length / mu_min;  // edge length = scale * mu
+  const double want = kVerticesPerCubicEdge * mass / (scale * scale * scale);
+  if (!(want < 5e8)) throw Error(Error::Code::Usage, "the edge length asks for too many vertices");
+  return std::max<size_t>(4, size_t(std::llround(want)));
+}
 
-  // The vertex count: the budget, or what the edge length asks for.
-  size_t n = options.vertices;
-  if (options.edge_length > 0) {
-    double mu_min = INFINITY, mass = 0;
-    const double dv = grid.h * grid.h * grid.h;
-    for (size_t node = 0; node < grid.num_nodes(); ++node)
-      if (field.inside[node]) {
-        const double m = field.mu[node];
-        mu_min = std::min(mu_min, m);
-        mass += dv / (m * m * m);
-      }
-    const double scale = options.edge_length / mu_min;  // edge length = scale * mu
-    const double want = kVerticesPerCubicEdge * mass / (scale * scale * scale);
-    if (!(want < 5e8))
-      throw Error(Error::Code::Usage, "the edge length asks for too many vertices");
-    n = std::max<size_t>(4, size_t(std::llround(want)));
-  }
-
-  // §3.4: initial sites by error diffusion; with refinement (§3.6) only a
-  // fraction of the budget at first.
-  report(options, "sampling");
-  std::vector<size_t> stages{n};  // the vertex count of each stage, last = n
-  const bool refine = options.refinement == Options::Refinement::always ||
-                      (options.refinement == Options::Refinement::automatic &&
-                       (features.num_edges() > 0 || !features.corners.empty()));
-  info.refinement = refine;
+// The vertex count of each refinement stage (§3.6), the last one n: with
+// refinement, stages growing by (1 + refinement_growth) from about
+// refinement_min_vertices / 2; else n alone.
+std::vector<size_t> refinement_stages(const Options& options, bool refine, size_t n) {
+  std::vector<size_t> stages{n};
   if (refine && n >= options.refinement_min_vertices && options.refinement_growth > 0 &&
       options.iterations > 0)
     while (double(stages.back()) / (1 + options.refinement_growth) >=
@@ -314,18 +294,24 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
       stages.push_back(
           size_t(std::llround(double(stages.back()) / (1 + options.refinement_growth))));
   std::reverse(stages.begin(), stages.end());
-  std::vector<double> points = initial_sampling(
-      field, stages.front(), options.seed, [&tree](const double* p) { return inside(tree, p); });
-  // The budget's edge length in units of mu: n = sqrt(2) * mass / scale^3.
-  double edge_scale = 0;
-  {
-    double mass = 0;
-    const double dv = grid.h * grid.h * grid.h;
-    for (size_t node = 0; node < grid.num_nodes(); ++node)
-      if (field.inside[node])
-        mass += dv / (double(field.mu[node]) * field.mu[node] * field.mu[node]);
-    edge_scale = std::cbrt(kVerticesPerCubicEdge * mass / double(n));
-  }
+  return stages;
+}
+
+// The budget's edge length in units of mu: n = sqrt(2) * mass / scale^3.
+double budget_edge_scale(const SizingGrid& field, size_t n) {
+  const GridSpec& grid = field.grid;
+  double mass = 0;
+  const double dv = grid.h * grid.h * grid.h;
+  for (size_t node = 0; node < grid.num_nodes(); ++node)
+    if (field.inside[node]) mass += dv / (double(field.mu[node]) * field.mu[node] * field.mu[node]);
+  return std::cbrt(kVerticesPerCubicEdge * mass / double(n));
+}
+
+// The boundary quadrature (§3.5) weighted by the sizing field, its sample
+// counts from the boundary vertices to expect at edge edge_scale * mu.
+OdtBoundary boundary_quadrature(const MeshContext& c, double edge_scale, size_t n, MeshInfo& info) {
+  const Surface& surface = c.domain.surface;
+  const Features& features = c.domain.features;
   // Per triangle its unit normal and, from its area, the boundary vertices
   // to expect: the surface covered by the hexagonal cells of a triangular
   // lattice of edge edge_scale * mu.
@@ -334,21 +320,21 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   for (size_t t = 0; t < surface.num_triangles(); ++t) {
     const double* a = &surface.points[3 * size_t(surface.triangles[3 * t])];
     const double* b = &surface.points[3 * size_t(surface.triangles[3 * t + 1])];
-    const double* c = &surface.points[3 * size_t(surface.triangles[3 * t + 2])];
+    const double* q = &surface.points[3 * size_t(surface.triangles[3 * t + 2])];
     const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
-                 w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+                 w[3] = {q[0] - a[0], q[1] - a[1], q[2] - a[2]};
     double nrm[3];
     vec3::cross(u, w, nrm);
     const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
     for (int k = 0; k < 3; ++k) normals[3 * t + size_t(k)] = len > 0 ? float(nrm[k] / len) : 0.0f;
-    const double g[3] = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3,
-                         (a[2] + b[2] + c[2]) / 3};
-    const double edge = edge_scale * mu(g);
+    const double g[3] = {(a[0] + b[0] + q[0]) / 3, (a[1] + b[1] + q[1]) / 3,
+                         (a[2] + b[2] + q[2]) / 3};
+    const double edge = edge_scale * c.mu(g);
     if (edge > 0) boundary_vertices += 0.5 * len / (0.8660254037844386 * edge * edge);
   }
   const QuadratureCounts counts =
       default_quadrature_counts(surface, features, n, boundary_vertices);
-  const Quadrature quadrature = make_quadrature(surface, features, counts, options.seed);
+  const Quadrature quadrature = make_quadrature(surface, features, counts, c.options.seed);
   info.surface_samples = quadrature.surface.size();
   info.crease_samples = quadrature.crease.size();
   std::vector<double> crease_segments(6 * features.num_edges());
@@ -357,11 +343,21 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
       for (int k = 0; k < 3; ++k)
         crease_segments[6 * e + 3 * size_t(end) + size_t(k)] =
             surface.points[3 * size_t(features.edges[2 * e + size_t(end)]) + size_t(k)];
-  const OdtBoundary boundary =
-      make_odt_boundary(quadrature, mu, tree, std::move(crease_segments), normals);
-  clock.lap("sampling");
+  return make_odt_boundary(quadrature, c.mu, c.domain.tree, std::move(crease_segments), normals);
+}
 
-  // §3.5: the minimisation.
+// The optimisation's state from stage to stage and into the extraction.
+struct Optimisation {
+  OdtOptions odt;                // the final stage's options (callback included)
+  OdtBoundary boundary;          // the weighted quadrature
+  std::vector<double> points;    // the sites, 3 per vertex
+  vtm_delaunay::Delaunay dt;     // their Delaunay triangulation
+  std::vector<uint8_t> kinds;    // of every vertex at the last iteration
+  std::vector<uint32_t> owners;  // each quadrature sample's nearest vertex, from stage to stage
+};
+
+// The options of the minimisation, from the user's and the edge scale.
+OdtOptions odt_options(const Options& options, double edge_scale) {
   OdtOptions odt;
   odt.max_iterations = options.iterations;
   odt.tolerance = options.tolerance;
@@ -372,52 +368,12 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   odt.capture_area = options.capture_area;
   odt.over_relaxation = options.over_relaxation;
   odt.edge_scale = edge_scale;
-  info.edge_scale = edge_scale;
-  // The refinement stages run refinement_iterations each, the last stage
-  // (the full budget) `iterations`: the final quality depends on those.
-  const int stage_iterations = int(stages.size() - 1) * options.refinement_iterations;
-  const int final_iterations = options.iterations;
-  const int total_iterations = stage_iterations + final_iterations;
-  odt.on_iteration = [&](int iteration, double move) {
-    report(options, "optimise", iteration, move, total_iterations);
-    return true;
-  };
-  vtm_delaunay::Delaunay dt;
-  std::vector<OdtIteration> record;
-  std::vector<uint8_t> kinds;    // of every vertex at the last iteration
-  std::vector<uint32_t> owners;  // each quadrature sample's nearest vertex, from stage to stage
-  size_t final_start = 0;        // the final stage's first iteration in record
-  try {
-    if (options.iterations > 0) {
-      for (size_t stage = 0; stage < stages.size(); ++stage) {
-        const bool last = stage + 1 == stages.size();
-        OdtOptions o = odt;
-        o.edge_scale = odt.edge_scale * std::cbrt(double(n) / double(stages[stage]));
-        o.max_iterations = last ? final_iterations : options.refinement_iterations;
-        o.selective_move = last ? options.selective_move : 0;
-        o.teleport_every = last ? options.teleport_every : 0;
-        if (!last) o.balance_every = 0;
-        const int done = int(record.size());
-        if (last) final_start = record.size();
-        o.on_iteration = [&](int iteration, double move) {
-          return odt.on_iteration(done + iteration, move);
-        };
-        std::vector<OdtIteration> r =
-            optimize(points, boundary, mu, o, dt, last ? &kinds : nullptr, &owners);
-        record.insert(record.end(), r.begin(), r.end());
-        if (!last) {
-          const std::vector<double> sites =
-              refinement_sites(dt, points, mu, tree, stages[stage + 1] - points.size() / 3);
-          points.insert(points.end(), sites.begin(), sites.end());
-        }
-      }
-      n = points.size() / 3;
-    } else {
-      dt.build(points.data(), n);
-    }
-  } catch (const vtm_delaunay::Error& e) {
-    throw Error(Error::Code::Internal, std::string("Delaunay: ") + e.what());
-  }
+  return odt;
+}
+
+// The per-iteration figures of the run, summed into info.
+void summarise_iterations(const std::vector<OdtIteration>& record, size_t final_start,
+                          MeshInfo& info) {
   info.iterations = int(record.size());
   for (size_t i = 0; i < record.size(); ++i) {
     const OdtIteration& it = record[i];
@@ -432,36 +388,77 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     info.seconds_update += it.seconds_update;
   }
   info.last_move = record.empty() ? 0 : record.back().max_move;
-  clock.lap("optimise");
+}
 
-  // §3.6: the slivers ODT leaves, moved away vertex by vertex.
-  if (options.sliver_removal && !kinds.empty()) {
-    report(options, "slivers");
-    SliverOptions so;
-    so.seed = options.seed;
-    so.threads = odt.mu_thread_safe ? options.threads : 1;
-    const SliverStats ss = remove_slivers(points, kinds, dt, tree, mu, odt.edge_scale, so);
-    info.slivers_before = ss.slivers_before;
-    info.slivers_after = ss.slivers_after;
-    info.sliver_moves = ss.moves;
-    clock.lap("slivers");
+// §3.5-3.6: the minimisation, stage by stage: each stage's iterations, then
+// (but after the last) the next stage's sites at the refinement sites. n
+// becomes the vertex count reached.
+void optimise_stages(const MeshContext& c, const std::vector<size_t>& stages, size_t& n,
+                     Optimisation& run, MeshInfo& info) {
+  const Options& options = c.options;
+  // The refinement stages run refinement_iterations each, the last stage
+  // (the full budget) `iterations`: the final quality depends on those.
+  const int stage_iterations = int(stages.size() - 1) * options.refinement_iterations;
+  const int final_iterations = options.iterations;
+  const int total_iterations = stage_iterations + final_iterations;
+  run.odt.on_iteration = [&options, total_iterations](int iteration, double move) {
+    report(options, "optimise", iteration, move, total_iterations);
+    return true;
+  };
+  std::vector<OdtIteration> record;
+  size_t final_start = 0;  // the final stage's first iteration in record
+  try {
+    if (options.iterations > 0) {
+      for (size_t stage = 0; stage < stages.size(); ++stage) {
+        const bool last = stage + 1 == stages.size();
+        OdtOptions o = run.odt;
+        o.edge_scale = run.odt.edge_scale * std::cbrt(double(n) / double(stages[stage]));
+        o.max_iterations = last ? final_iterations : options.refinement_iterations;
+        o.selective_move = last ? options.selective_move : 0;
+        o.teleport_every = last ? options.teleport_every : 0;
+        if (!last) o.balance_every = 0;
+        const int done = int(record.size());
+        if (last) final_start = record.size();
+        o.on_iteration = [&run, done](int iteration, double move) {
+          return run.odt.on_iteration(done + iteration, move);
+        };
+        std::vector<OdtIteration> r = optimize(run.points, run.boundary, c.mu, o, run.dt,
+                                               last ? &run.kinds : nullptr, &run.owners);
+        record.insert(record.end(), r.begin(), r.end());
+        if (!last) {
+          const std::vector<double> sites = refinement_sites(
+              run.dt, run.points, c.mu, c.domain.tree, stages[stage + 1] - run.points.size() / 3);
+          run.points.insert(run.points.end(), sites.begin(), sites.end());
+        }
+      }
+      n = run.points.size() / 3;
+    } else {
+      run.dt.build(run.points.data(), n);
+    }
+  } catch (const vtm_delaunay::Error& e) {
+    throw Error(Error::Code::Internal, std::string("Delaunay: ") + e.what());
   }
+  summarise_iterations(record, final_start, info);
+}
 
-  // §3.7: the inside tets.
-  report(options, "extract");
+// §3.7: the inside tets. The budget (beyond the paper): vertices whose tets
+// all fell outside the domain (in parts thinner than the tets) are dropped
+// by the extraction. When more than kRefillShare of the budget is lost,
+// they are replaced by as many at the refinement sites inside, and a few
+// more iterations settle them. source receives each output vertex's index
+// in run.points.
+TetMesh extract_with_refill(const MeshContext& c, size_t n, Optimisation& run,
+                            std::vector<uint32_t>& source, MeshInfo& info) {
+  const AabbTree& tree = c.domain.tree;
+  const size_t components = c.domain.report.components;
+  const int threads = c.options.threads;
   ExtractStats extract;
-  std::vector<uint32_t> source;
-  TetMesh result = extract_mesh(dt, points, tree, kKeepDistance, &extract, &source, options.threads,
-                                domain.report.components);
-  // The budget (beyond the paper): vertices whose tets all fell outside
-  // the domain (in parts thinner than the tets) are dropped by the
-  // extraction. When more than kRefillShare of the budget is lost, they are
-  // replaced by as many at the refinement sites inside, and a few more
-  // iterations settle them.
-  for (int round = 0; round < kRefillRounds && !kinds.empty() &&
+  TetMesh result =
+      extract_mesh(run.dt, run.points, tree, kKeepDistance, &extract, &source, threads, components);
+  for (int round = 0; round < kRefillRounds && !run.kinds.empty() &&
                       double(extract.unused_vertices) > kRefillShare * double(n);
        ++round) {
-    std::vector<uint8_t> used(points.size() / 3, 0);
+    std::vector<uint8_t> used(run.points.size() / 3, 0);
     for (uint32_t v : source) used[v] = 1;
     // After a round, a share p of what it added was dropped again (thin
     // parts keep losing vertices): add unused / (1 - p), p at most 1/2.
@@ -474,58 +471,147 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     const size_t wanted =
         std::min<size_t>(size_t(std::llround(double(extract.unused_vertices) / (1 - again))),
                          most > in_mesh ? most - in_mesh : 0);
-    const std::vector<double> sites = refinement_sites(dt, points, mu, tree, wanted);
+    const std::vector<double> sites = refinement_sites(run.dt, run.points, c.mu, tree, wanted);
     std::vector<double> kept;
-    kept.reserve(points.size());
+    kept.reserve(run.points.size());
     for (size_t v = 0; v < used.size(); ++v)
-      if (used[v]) kept.insert(kept.end(), &points[3 * v], &points[3 * v] + 3);
+      if (used[v]) kept.insert(kept.end(), &run.points[3 * v], &run.points[3 * v] + 3);
     kept.insert(kept.end(), sites.begin(), sites.end());
-    points = std::move(kept);
-    owners.clear();
-    OdtOptions o = odt;
+    run.points = std::move(kept);
+    run.owners.clear();
+    OdtOptions o = run.odt;
     o.max_iterations = kRefillIterations;
     o.selective_move = 0;
     o.teleport_every = 0;
     const int done = info.iterations;
-    o.on_iteration = [&](int iteration, double move) {
-      return odt.on_iteration(done + iteration, move);
+    o.on_iteration = [&run, done](int iteration, double move) {
+      return run.odt.on_iteration(done + iteration, move);
     };
     try {
-      info.iterations += int(optimize(points, boundary, mu, o, dt, &kinds, &owners).size());
+      info.iterations +=
+          int(optimize(run.points, run.boundary, c.mu, o, run.dt, &run.kinds, &run.owners).size());
     } catch (const vtm_delaunay::Error& e) {
       throw Error(Error::Code::Internal, std::string("Delaunay: ") + e.what());
     }
     info.refilled_vertices += sites.size() / 3;
     extract = ExtractStats();
-    result = extract_mesh(dt, points, tree, kKeepDistance, &extract, &source, options.threads,
-                          domain.report.components);
+    result = extract_mesh(run.dt, run.points, tree, kKeepDistance, &extract, &source, threads,
+                          components);
   }
   info.dropped_vertices = extract.unused_vertices;
   info.islands_dropped = extract.islands_dropped;
+  return result;
+}
+
+// Beyond the paper: flips and smoothing off the Delaunay mesh, the volume
+// fit and the quality floor.
+void improve_stage(const MeshContext& c, const std::vector<uint32_t>& source,
+                   const std::vector<uint8_t>& kinds, TetMesh& result, MeshInfo& info) {
+  const AabbTree& tree = c.domain.tree;
+  std::vector<VertexFreedom> freedom = improvement_freedom(result, source, kinds);
+  const ImproveStats is = improve_mesh(result, freedom, &tree);
+  info.improve_flips = is.flips;
+  info.improve_moves = is.moves;
+  // The boundary's volume: surface vertices off the surface by the chord
+  // gap of their triangles.
+  info.volume_moves = fit_boundary_volume(result, freedom, tree);
+  // The quality floor: the bad tets left, peeled off the boundary or
+  // smoothed by their worst tet.
+  const WorstTetStats ws = repair_worst_tets(result, freedom, &tree);
+  info.bad_tets_before = ws.bad_before;
+  info.bad_tets_after = ws.bad_after;
+  info.peeled_tets = ws.peeled;
+  info.floor_moves = ws.moves;
+  info.features_released = ws.released;
+  info.dropped_vertices += ws.dropped_vertices;
+}
+
+// §3.4 to the end at vertex count n (which becomes the count the
+// optimisation reached): initial sites, minimisation, sliver removal,
+// extraction, improvement.
+TetMesh mesh_at_count(const MeshContext& c, size_t& n, MeshInfo& info, Clock& clock) {
+  const Options& options = c.options;
+  const Features& features = c.domain.features;
+  const AabbTree& tree = c.domain.tree;
+
+  // §3.4: initial sites by error diffusion; with refinement (§3.6) only a
+  // fraction of the budget at first.
+  report(options, "sampling");
+  const bool refine = options.refinement == Options::Refinement::always ||
+                      (options.refinement == Options::Refinement::automatic &&
+                       (features.num_edges() > 0 || !features.corners.empty()));
+  info.refinement = refine;
+  const std::vector<size_t> stages = refinement_stages(options, refine, n);
+  Optimisation run;
+  run.points = initial_sampling(c.field, stages.front(), options.seed,
+                                [&tree](const double* p) { return inside(tree, p); });
+  const double edge_scale = budget_edge_scale(c.field, n);
+  run.boundary = boundary_quadrature(c, edge_scale, n, info);
+  clock.lap("sampling");
+
+  // §3.5: the minimisation.
+  run.odt = odt_options(options, edge_scale);
+  info.edge_scale = edge_scale;
+  optimise_stages(c, stages, n, run, info);
+  clock.lap("optimise");
+
+  // §3.6: the slivers ODT leaves, moved away vertex by vertex.
+  if (options.sliver_removal && !run.kinds.empty()) {
+    report(options, "slivers");
+    SliverOptions so;
+    so.seed = options.seed;
+    so.threads = run.odt.mu_thread_safe ? options.threads : 1;
+    const SliverStats ss =
+        remove_slivers(run.points, run.kinds, run.dt, tree, c.mu, run.odt.edge_scale, so);
+    info.slivers_before = ss.slivers_before;
+    info.slivers_after = ss.slivers_after;
+    info.sliver_moves = ss.moves;
+    clock.lap("slivers");
+  }
+
+  // §3.7: the inside tets, the budget kept.
+  report(options, "extract");
+  std::vector<uint32_t> source;
+  TetMesh result = extract_with_refill(c, n, run, source, info);
   clock.lap("extract");
 
-  // Beyond the paper: flips and smoothing off the Delaunay mesh.
   if (options.improvement) {
     report(options, "improve");
-    std::vector<VertexFreedom> freedom = improvement_freedom(result, source, kinds);
-    const ImproveStats is = improve_mesh(result, freedom, &tree);
-    info.improve_flips = is.flips;
-    info.improve_moves = is.moves;
-    // The boundary's volume: surface vertices off the surface by the chord
-    // gap of their triangles.
-    info.volume_moves = fit_boundary_volume(result, freedom, tree);
-    // The quality floor: the bad tets left, peeled off the boundary or
-    // smoothed by their worst tet.
-    const WorstTetStats ws = repair_worst_tets(result, freedom, &tree);
-    info.bad_tets_before = ws.bad_before;
-    info.bad_tets_after = ws.bad_after;
-    info.peeled_tets = ws.peeled;
-    info.floor_moves = ws.moves;
-    info.features_released = ws.released;
-    info.dropped_vertices += ws.dropped_vertices;
+    improve_stage(c, source, run.kinds, result, info);
     clock.lap("improve");
   }
-  info.warnings = result_warnings(result, domain.report, n, edge_scale);
+  return result;
+}
+
+}  // namespace mesher_detail
+
+TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
+  using namespace mesher_detail;
+  check_options(options);
+  MeshInfo info;
+  Clock clock(info);
+
+  // §3.1-3.2: the input boundary, validated and repaired; its sharp
+  // features and local feature size.
+  report(options, "surface");
+  // A uniform field (K = 0) is a constant whatever the lfs: skip it.
+  const Domain domain =
+      prepare_domain(input, options, info, options.sizing || options.gradation > 0);
+  clock.lap("surface");
+
+  // §3.3: the sizing field on a grid, by fast marching from the boundary.
+  report(options, "sizing");
+  const size_t budget_guess = options.edge_length > 0 ? size_t(1) << 16 : options.vertices;
+  const SizingGrid field = build_sizing(domain, options, budget_guess, info);
+  const SizingFunction mu =
+      options.sizing ? SizingFunction(options.sizing)
+                     : SizingFunction([&field](const double* p) { return field.eval(p); });
+  clock.lap("sizing");
+
+  const MeshContext context{options, domain, field, mu};
+  size_t n = vertex_count(options, field);
+  TetMesh result = mesh_at_count(context, n, info, clock);
+  info.warnings = result_warnings(result, domain.report, n, info.edge_scale);
   if (info_out) *info_out = std::move(info);
   return result;
 }
