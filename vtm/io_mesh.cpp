@@ -3,7 +3,6 @@
 // .node/.ele/.face. Every file goes through AtomicFile; coordinates are
 // printed with %.17g so they read back bitwise equal.
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -15,22 +14,12 @@
 #include "../vtm.h"
 #include "atomic_file.h"
 #include "quality.h"
+#include "text_scan.h"
 
 namespace vtm {
 
 // A named namespace: vtm.cpp is one translation unit.
 namespace io_mesh_detail {
-
-// The extension of the file name in path, lower case, with its dot ("" if
-// none).
-std::string extension(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  const size_t dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string e = path.substr(dot);
-  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
 
 // Refuses meshes the writers would index out of bounds with.
 void check_writable(const std::string& path, const TetMesh& m) {
@@ -365,7 +354,7 @@ void write_tetgen(const std::string& base, const TetMesh& m) {
 }  // namespace io_mesh_detail
 
 void check_mesh_path(const std::string& path) {
-  const std::string ext = io_mesh_detail::extension(path);
+  const std::string ext = text_scan::lower_extension(path);
   if (ext != ".mesh" && ext != ".vtk" && ext != ".vtu" && ext != ".msh" && ext != ".ele")
     throw Error(Error::Code::Usage,
                 "unknown output format for " + path +
@@ -375,7 +364,7 @@ void check_mesh_path(const std::string& path) {
 void write_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions& options) {
   using namespace io_mesh_detail;
   check_mesh_path(path);
-  const std::string ext = extension(path);
+  const std::string ext = text_scan::lower_extension(path);
   using Writer = void (*)(FILE*, const TetMesh&);
   Writer writer = nullptr;
   if (ext == ".mesh")

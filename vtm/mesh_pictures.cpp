@@ -303,11 +303,7 @@ std::string histogram_svg(const QualityReport& a, const QualityReport* b) {
 }
 
 void write_histogram_svg(const std::string& path, const QualityReport& a, const QualityReport* b) {
-  const std::string doc = histogram_svg(a, b);
-  AtomicFile file(path);
-  if (std::fwrite(doc.data(), 1, doc.size(), file.stream()) != doc.size())
-    throw Error(Error::Code::CannotCreate, "cannot write " + path);
-  file.commit();
+  save_svg_text(path, histogram_svg(a, b));
 }
 
 // ---- the cutaway view ----------------------------------------------------
@@ -346,9 +342,10 @@ std::string vec_text(const double* v) {
   return buf;
 }
 
-std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* faces_out) {
+// The unit view direction of options that are valid; Error(Usage) otherwise.
+void check_cutaway_options(const CutawayOptions& o, double w[3]) {
   double n[3] = {o.normal[0], o.normal[1], o.normal[2]};
-  double w[3] = {o.view[0], o.view[1], o.view[2]};
+  for (int k = 0; k < 3; ++k) w[k] = o.view[k];
   if (!std::isfinite(dot(n, n)) || !normalise(n))
     throw Error(Error::Code::Usage,
                 "cutaway: the plane normal " + vec_text(o.normal) + " must be finite and non-zero");
@@ -362,6 +359,11 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
     throw Error(Error::Code::Usage, "cutaway: the canvas " + std::to_string(o.width) + " x " +
                                         std::to_string(o.height) +
                                         " is not within 200 x 150 .. 20000 x 20000");
+}
+
+// Which vertices the tets use; Error(BadInput) for an index out of range or
+// a used vertex with a non-finite coordinate.
+std::vector<char> used_vertices(const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets();
   if (m.points.size() % 3 || m.tets.size() % 4)
     throw Error(Error::Code::BadInput, "cutaway: points or tets array has a wrong size");
@@ -382,10 +384,16 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
                                                  " has a non-finite coordinate");
     }
   }
-  // The plane: through the centre of the bounding box by default.
+  return used;
+}
+
+// The offset of the plane with the normal as given (not normalised):
+// o.offset, or through the centre of the bounding box of the used vertices.
+double plane_offset(const TetMesh& m, const std::vector<char>& used, const CutawayOptions& o) {
+  const double* P = m.points.data();
   double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   bool first = true;
-  for (size_t v = 0; v < nv; ++v) {
+  for (size_t v = 0; v < used.size(); ++v) {
     if (!used[v]) continue;
     for (int k = 0; k < 3; ++k) {
       const double x = P[3 * v + k];
@@ -395,21 +403,24 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
     first = false;
   }
   const double centre[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
-  // The plane with the normal as given (not normalised).
-  const double* normal = o.normal;
-  const double offset = std::isnan(o.offset) ? dot(normal, centre) : o.offset;
+  return std::isnan(o.offset) ? dot(o.normal, centre) : o.offset;
+}
 
-  // The kept tets and their facets; the boundary of the kept set is the
-  // facets that occur once.
+// The facets of the tets kept (centroid c with normal . c < offset), sorted
+// by their vertices: the boundary of the kept set is the facets that occur
+// once. *kept: the number of tets kept.
+std::vector<KeptFacet> kept_facets(const TetMesh& m, const double* normal, double offset,
+                                   size_t* kept) {
+  const double* P = m.points.data();
   std::vector<KeptFacet> facets;
-  size_t kept = 0;
-  for (size_t t = 0; t < nt; ++t) {
+  *kept = 0;
+  for (size_t t = 0; t < m.num_tets(); ++t) {
     const uint32_t* tv = &m.tets[4 * t];
     double c[3] = {0, 0, 0};
     for (int i = 0; i < 4; ++i)
       for (int k = 0; k < 3; ++k) c[k] += 0.25 * P[3 * tv[i] + k];
     if (!(dot(normal, c) < offset)) continue;
-    ++kept;
+    ++*kept;
     for (int k = 0; k < 4; ++k) {
       KeptFacet f;
       for (int i = 0; i < 3; ++i) f.v[i] = tv[kTetFacet[k][i]];
@@ -425,72 +436,96 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
     if (a.v[2] != b.v[2]) return a.v[2] < b.v[2];
     return a.tet < b.tet;
   });
+  return facets;
+}
 
-  // The screen frame: right, up (SVG y is down) and the depth along w.
+// The screen frame: right, up (SVG y is down) and the depth along the unit
+// view direction w; a light from over the viewer's left shoulder.
+struct ScreenFrame {
+  double w[3], right[3], up[3], light[3];
+};
+
+ScreenFrame screen_frame(const double* w) {
+  ScreenFrame s;
+  std::copy(w, w + 3, s.w);
   double up0[3] = {0, 0, 1};
   if (std::fabs(w[2]) > 0.999) up0[0] = 0, up0[1] = 1, up0[2] = 0;
-  double right[3], up[3];
-  cross(w, up0, right);
-  normalise(right);
-  cross(right, w, up);
-  // A light from over the viewer's left shoulder.
-  double light[3];
-  for (int k = 0; k < 3; ++k) light[k] = -w[k] + 0.5 * up[k] - 0.35 * right[k];
-  normalise(light);
+  cross(s.w, up0, s.right);
+  normalise(s.right);
+  cross(s.right, s.w, s.up);
+  for (int k = 0; k < 3; ++k) s.light[k] = -w[k] + 0.5 * s.up[k] - 0.35 * s.right[k];
+  normalise(s.light);
+  return s;
+}
 
+// Facet f of the kept set projected and shaded, when it faces the viewer.
+bool project_facet(const TetMesh& m, const KeptFacet& f, const ScreenFrame& s, DrawnFace& df) {
+  const double* P = m.points.data();
+  const uint32_t* tv = &m.tets[4 * size_t(f.tet)];
+  const double* a = P + 3 * tv[kTetFacet[f.k][0]];
+  const double* b = P + 3 * tv[kTetFacet[f.k][1]];
+  const double* c = P + 3 * tv[kTetFacet[f.k][2]];
+  const double* d = P + 3 * tv[f.k];  // the opposite vertex
+  double u[3], v[3], nf[3], ad[3];
+  for (int k = 0; k < 3; ++k) u[k] = b[k] - a[k], v[k] = c[k] - a[k], ad[k] = d[k] - a[k];
+  cross(u, v, nf);
+  // Outward: away from the opposite vertex (inverted tets included).
+  if (dot(nf, ad) > 0)
+    for (double& x : nf) x = -x;
+  if (!(dot(nf, s.w) < 0)) return false;  // not facing the viewer
+  const double* q[3] = {a, b, c};
+  df.depth = 0;
+  for (int e = 0; e < 3; ++e) {
+    df.xy[2 * e] = dot(q[e], s.right);
+    df.xy[2 * e + 1] = -dot(q[e], s.up);
+    df.depth += dot(q[e], s.w) / 3;
+  }
+  std::copy(f.v, f.v + 3, df.key);
+  normalise(nf);
+  const double lambert = std::max(0.0, dot(nf, s.light));
+  const double shade = 0.62 + 0.38 * lambert;
+  const double rr = tet_radius_ratio(P + 3 * tv[0], P + 3 * tv[1], P + 3 * tv[2], P + 3 * tv[3]);
+  const Rgb base = colour_map(rr);
+  df.colour = {uint8_t(std::lround(base.r * shade)), uint8_t(std::lround(base.g * shade)),
+               uint8_t(std::lround(base.b * shade))};
+  return true;
+}
+
+// The boundary facets of the kept set that face the viewer, farthest first
+// (painter's algorithm), ties by the vertex indices.
+std::vector<DrawnFace> drawn_faces(const TetMesh& m, const std::vector<KeptFacet>& facets,
+                                   const ScreenFrame& s) {
   std::vector<DrawnFace> faces;
-  size_t boundary = 0;
   for (size_t i = 0; i < facets.size();) {
     size_t j = i + 1;
     while (j < facets.size() && facets[j].v[0] == facets[i].v[0] &&
            facets[j].v[1] == facets[i].v[1] && facets[j].v[2] == facets[i].v[2])
       ++j;
-    if (j - i == 1) {
-      ++boundary;
-      const KeptFacet& f = facets[i];
-      const uint32_t* tv = &m.tets[4 * size_t(f.tet)];
-      const double* a = P + 3 * tv[kTetFacet[f.k][0]];
-      const double* b = P + 3 * tv[kTetFacet[f.k][1]];
-      const double* c = P + 3 * tv[kTetFacet[f.k][2]];
-      const double* d = P + 3 * tv[f.k];  // the opposite vertex
-      double u[3], v[3], nf[3], ad[3];
-      for (int k = 0; k < 3; ++k) u[k] = b[k] - a[k], v[k] = c[k] - a[k], ad[k] = d[k] - a[k];
-      cross(u, v, nf);
-      // Outward: away from the opposite vertex (inverted tets included).
-      if (dot(nf, ad) > 0)
-        for (double& x : nf) x = -x;
-      if (dot(nf, w) < 0) {  // facing the viewer
-        DrawnFace df;
-        const double* q[3] = {a, b, c};
-        df.depth = 0;
-        for (int e = 0; e < 3; ++e) {
-          df.xy[2 * e] = dot(q[e], right);
-          df.xy[2 * e + 1] = -dot(q[e], up);
-          df.depth += dot(q[e], w) / 3;
-        }
-        std::copy(f.v, f.v + 3, df.key);
-        normalise(nf);
-        const double lambert = std::max(0.0, dot(nf, light));
-        const double shade = 0.62 + 0.38 * lambert;
-        const double rr =
-            tet_radius_ratio(P + 3 * tv[0], P + 3 * tv[1], P + 3 * tv[2], P + 3 * tv[3]);
-        const Rgb base = colour_map(rr);
-        df.colour = {uint8_t(std::lround(base.r * shade)), uint8_t(std::lround(base.g * shade)),
-                     uint8_t(std::lround(base.b * shade))};
-        faces.push_back(df);
-      }
-    }
+    DrawnFace df;
+    if (j - i == 1 && project_facet(m, facets[i], s, df)) faces.push_back(df);
     i = j;
   }
-  // Painter's algorithm: the farthest first; ties by the vertex indices.
   std::sort(faces.begin(), faces.end(), [](const DrawnFace& a, const DrawnFace& b) {
     if (a.depth != b.depth) return a.depth > b.depth;
     return std::lexicographical_compare(a.key, a.key + 3, b.key, b.key + 3);
   });
-  if (faces_out) *faces_out = faces.size();
+  return faces;
+}
 
-  // Fit the drawn faces into the canvas left of the legend strip.
-  const double W = o.width, H = o.height, legend_w = 110, margin = 16, top = 48;
+// Where the faces go on the canvas: the drawing area left of the legend
+// strip, and the map screen = offset + scale * frame coordinates.
+struct CutawayLayout {
+  double width, height;
+  double legend_w = 110, margin = 16, top = 48;
+  double area_w, area_h;
+  double scale = 1, ox, oy;
+  double edge_w;  // of the face outlines
+};
+
+CutawayLayout fit_faces(const std::vector<DrawnFace>& faces, const CutawayOptions& o) {
+  CutawayLayout L;
+  L.width = o.width;
+  L.height = o.height;
   double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
   for (size_t f = 0; f < faces.size(); ++f)
     for (int e = 0; e < 3; ++e) {
@@ -498,56 +533,73 @@ std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* 
       if (f == 0 && e == 0) x0 = x1 = x, y0 = y1 = y;
       x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
     }
-  const double area_w = W - legend_w - 2 * margin, area_h = H - top - margin;
+  L.area_w = L.width - L.legend_w - 2 * L.margin;
+  L.area_h = L.height - L.top - L.margin;
   const double span = std::max(x1 - x0, y1 - y0);
-  double scale = 1;
   if (span > 0)
-    scale =
-        std::min(area_w / std::max(x1 - x0, 1e-9 * span), area_h / std::max(y1 - y0, 1e-9 * span));
-  const double ox = margin + 0.5 * area_w - scale * 0.5 * (x0 + x1);
-  const double oy = top + 0.5 * area_h - scale * 0.5 * (y0 + y1);
+    L.scale = std::min(L.area_w / std::max(x1 - x0, 1e-9 * span),
+                       L.area_h / std::max(y1 - y0, 1e-9 * span));
+  L.ox = L.margin + 0.5 * L.area_w - L.scale * 0.5 * (x0 + x1);
+  L.oy = L.top + 0.5 * L.area_h - L.scale * 0.5 * (y0 + y1);
   // Edge width from the typical face size on screen.
   double mean_edge = 0;
   for (const DrawnFace& f : faces) {
     const double ux = f.xy[2] - f.xy[0], uy = f.xy[3] - f.xy[1];
     const double vx = f.xy[4] - f.xy[0], vy = f.xy[5] - f.xy[1];
-    mean_edge += std::sqrt(std::fabs(ux * vy - uy * vx)) * scale;
+    mean_edge += std::sqrt(std::fabs(ux * vy - uy * vx)) * L.scale;
   }
   if (!faces.empty()) mean_edge /= double(faces.size());
-  const double edge_w = std::min(0.6, std::max(0.15, 0.04 * mean_edge));
+  L.edge_w = std::min(0.6, std::max(0.15, 0.04 * mean_edge));
+  return L;
+}
 
-  SvgWriter svg(W, H, 2);
-  svg.rect(0, 0, W, H, SvgStyle::filled(kWhite));
+std::string cutaway_picture(const std::vector<DrawnFace>& faces, const CutawayLayout& L,
+                            const CutawayOptions& o, size_t kept, size_t tets, double offset) {
+  SvgWriter svg(L.width, L.height, 2);
+  svg.rect(0, 0, L.width, L.height, SvgStyle::filled(kWhite));
   char caption[256];
   std::snprintf(caption, sizeof caption,
                 "Cutaway: %s of %s tets kept (normal . x < %.4g), %s faces drawn",
-                with_thousands(kept).c_str(), with_thousands(nt).c_str(), offset,
+                with_thousands(kept).c_str(), with_thousands(tets).c_str(), offset,
                 with_thousands(faces.size()).c_str());
-  svg.text(margin, 20, caption, 13);
-  svg.text(margin, 37,
+  svg.text(L.margin, 20, caption, 13);
+  svg.text(L.margin, 37,
            "plane normal " + vec_text(o.normal) + ", view " + vec_text(o.view) +
                "; faces coloured by the radius ratio of their tet",
            10, kAxis);
   svg.begin_group("faces", "stroke=\"" + hex_colour(kEdge) + "\" stroke-width=\"" +
-                               svg.number(edge_w) + "\" stroke-linejoin=\"round\"");
+                               svg.number(L.edge_w) + "\" stroke-linejoin=\"round\"");
   for (const DrawnFace& f : faces) {
     double xy[6];
     for (int e = 0; e < 3; ++e) {
-      xy[2 * e] = ox + scale * f.xy[2 * e];
-      xy[2 * e + 1] = oy + scale * f.xy[2 * e + 1];
+      xy[2 * e] = L.ox + L.scale * f.xy[2 * e];
+      xy[2 * e + 1] = L.oy + L.scale * f.xy[2 * e + 1];
     }
     svg.polygon(xy, 3, SvgStyle::filled(f.colour));
   }
   svg.end_group();
   if (faces.empty())
     svg.text(
-        margin + 0.5 * area_w, top + 0.5 * area_h,
+        L.margin + 0.5 * L.area_w, L.top + 0.5 * L.area_h,
         kept ? "no face of the kept tets faces the viewer" : "no tet on the kept side of the plane",
         14, kAxis, "middle");
-  const double lx = W - legend_w + 20, ly = top + 20, lh = std::min(260.0, H - top - 60);
+  const double lx = L.width - L.legend_w + 20, ly = L.top + 20;
+  const double lh = std::min(260.0, L.height - L.top - 60);
   svg.colour_scale(lx, ly, 18, lh, 50, "1", "0", "radius ratio");
   svg.text(lx + 22, ly + 0.5 * lh + 3.5, "0.5", 10);
   return svg.str();
+}
+
+std::string cutaway_document(const TetMesh& m, const CutawayOptions& o, size_t* faces_out) {
+  double w[3];
+  check_cutaway_options(o, w);
+  const std::vector<char> used = used_vertices(m);
+  const double offset = plane_offset(m, used, o);
+  size_t kept = 0;
+  const std::vector<KeptFacet> facets = kept_facets(m, o.normal, offset, &kept);
+  const std::vector<DrawnFace> faces = drawn_faces(m, facets, screen_frame(w));
+  if (faces_out) *faces_out = faces.size();
+  return cutaway_picture(faces, fit_faces(faces, o), o, kept, m.num_tets(), offset);
 }
 
 }  // namespace pictures_detail
@@ -557,11 +609,7 @@ std::string cutaway_svg(const TetMesh& m, const CutawayOptions& options, size_t*
 }
 
 void write_cutaway_svg(const std::string& path, const TetMesh& m, const CutawayOptions& options) {
-  const std::string doc = cutaway_svg(m, options);
-  AtomicFile file(path);
-  if (std::fwrite(doc.data(), 1, doc.size(), file.stream()) != doc.size())
-    throw Error(Error::Code::CannotCreate, "cannot write " + path);
-  file.commit();
+  save_svg_text(path, cutaway_svg(m, options));
 }
 
 }  // namespace vtm

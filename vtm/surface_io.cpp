@@ -11,15 +11,11 @@
 // as they are for the validator to name.
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <limits>
-#include <memory>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -44,6 +40,7 @@ const char* const kAxisWhat[3] = {"x coordinate of vertex", "y coordinate of ver
 std::string num(uint64_t v) { return std::to_string(v); }
 std::string snum(int64_t v) { return std::to_string(v); }
 
+using text_scan::bom_length;
 using text_scan::iequals;
 using text_scan::parse_number;
 using text_scan::quoted;
@@ -62,131 +59,48 @@ std::string label(const char* what, uint64_t item) {
   throw Error(Error::Code::BadInput, name + ": byte " + num(offset) + ": " + what);
 }
 
-// Length of a UTF-8 byte order mark at the start, skipped by the text readers.
-size_t bom_length(const std::string& bytes) {
-  return bytes.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
-}
-
 // ---------------------------------------------------------------------------
-// Text: a cursor over whitespace-separated tokens that counts lines.
+// Text: the shared cursor, with the numbers and keywords of the surface
+// formats worded as their messages have it.
 
-class TextReader {
+class TextReader : public text_scan::TextCursor {
  public:
-  // comments: '#' starts a comment up to the end of the line.
-  // continuations: a '\' ending a line joins it to the next (OBJ).
   TextReader(const std::string& bytes, size_t start, size_t line, const std::string& name,
-             bool comments, bool continuations = false)
-      : begin_(bytes.data()),
-        p_(bytes.data() + start),
-        end_(bytes.data() + bytes.size()),
-        line_(line),
-        name_(name),
-        comments_(comments),
-        continuations_(continuations) {}
+             text_scan::TextSyntax syntax)
+      : TextCursor(bytes, start, line, name, syntax) {}
 
-  size_t line() const { return line_; }
-  size_t remaining() const { return static_cast<size_t>(end_ - p_); }
-
-  [[noreturn]] void fail(const std::string& what) const { fail_line(name_, line_, what); }
-  // At the end of the input: names the last line, not the empty one after
-  // a final line end.
   [[noreturn]] void fail_eof(const std::string& what) const {
-    const bool after_newline = p_ == end_ && p_ != begin_ && p_[-1] == '\n' && line_ > 1;
-    fail_line(name_, after_newline ? line_ - 1 : line_, "unexpected end of file " + what);
-  }
-
-  // Skips blanks, line ends and comments; false at the end of the input.
-  bool skip_to_token() {
-    while (p_ != end_) {
-      const char c = *p_;
-      if (c == '\n') {
-        ++line_;
-        ++p_;
-      } else if (is_blank(c)) {
-        ++p_;
-      } else if (comments_ && c == '#') {
-        skip_comment();
-      } else {
-        return true;
-      }
-    }
-    return false;
-  }
-
-  // Skips blanks (and a comment) on the current line; true when a token
-  // follows on it. Leaves the cursor on the line end otherwise.
-  bool token_on_line() {
-    while (p_ != end_) {
-      const char c = *p_;
-      if (is_blank(c)) {
-        ++p_;
-      } else if (c == '\n') {
-        return false;
-      } else if (comments_ && c == '#') {
-        skip_comment();
-        return false;
-      } else if (continuations_ && c == '\\' && joins_next_line()) {
-        continue;
-      } else {
-        return true;
-      }
-    }
-    return false;
-  }
-
-  // Moves past the end of the current line.
-  void skip_line() {
-    const void* nl = std::memchr(p_, '\n', static_cast<size_t>(end_ - p_));
-    if (nl == nullptr) {
-      p_ = end_;
-    } else {
-      p_ = static_cast<const char*>(nl) + 1;
-      ++line_;
-    }
-  }
-
-  // The token at the cursor, consumed or not.
-  std::string_view token() {
-    const char* b = p_;
-    while (!at_delim(p_)) ++p_;
-    return {b, static_cast<size_t>(p_ - b)};
-  }
-  std::string_view peek_token() const {
-    const char* q = p_;
-    while (!at_delim(q)) ++q;
-    return {p_, static_cast<size_t>(q - p_)};
+    fail(end_line(), "unexpected end of file " + what);
   }
 
   // The token at the cursor as a finite double. what/item name the value
   // in messages ("x coordinate of vertex", 3).
   double real(const char* what, uint64_t item) {
+    const std::string_view t = peek_token();
     double v = 0;
-    const std::from_chars_result r = parse_number(p_, end_, v);
-    if (at_delim(r.ptr)) {
-      if (r.ec == std::errc() && std::isfinite(v)) {
-        p_ = r.ptr;
-        return v;
-      }
-      if (r.ec == std::errc() || r.ec == std::errc::result_out_of_range)
-        fail("the " + label(what, item) + " is not finite (" + quoted(peek_token()) + ")");
+    std::errc ec{};
+    if (text_scan::parse_token(t, v, &ec) && std::isfinite(v)) {
+      token();
+      return v;
     }
-    fail("expected a number for the " + label(what, item) + ", found " + quoted(peek_token()));
+    if (ec == std::errc() || ec == std::errc::result_out_of_range)
+      fail("the " + label(what, item) + " is not finite (" + quoted(t) + ")");
+    fail_number(line(), label(what, item), t);
   }
 
   // The token at the cursor as an integer. With slash, the integer may be
   // followed by '/' and more (OBJ's v/vt/vn), skipped.
   int64_t integer(const char* what, uint64_t item, bool slash = false) {
+    const std::string_view t = peek_token();
+    const char* end = t.data() + t.size();
     int64_t v = 0;
-    const std::from_chars_result r = parse_number(p_, end_, v);
-    const bool ends = at_delim(r.ptr) || (slash && *r.ptr == '/');
+    const std::from_chars_result r = parse_number(t.data(), end, v);
+    const bool ends = r.ptr == end || (slash && *r.ptr == '/');
     if (ends && r.ec == std::errc()) {
-      p_ = r.ptr;
-      if (slash) token();
+      token();
       return v;
     }
-    if (ends && r.ec == std::errc::result_out_of_range)
-      fail("the " + label(what, item) + " " + quoted(peek_token()) + " is out of range");
-    fail("expected an integer for the " + label(what, item) + ", found " + quoted(peek_token()));
+    fail_integer(line(), label(what, item), t, ends ? r.ec : std::errc::invalid_argument);
   }
 
   // A non-negative count.
@@ -198,39 +112,11 @@ class TextReader {
 
   // The next token (on any line) must be word (case-insensitive).
   void expect(const char* word, const std::string& where) {
-    if (!skip_to_token()) fail_eof(where + ": expected \"" + std::string(word) + "\"");
-    const std::string_view t = token();
+    if (!skip_space()) fail_eof(where + ": expected \"" + std::string(word) + "\"");
+    const std::string_view t = token().text;
     if (!iequals(t, word))
       fail("expected \"" + std::string(word) + "\" " + where + ", found " + quoted(t));
   }
-
- private:
-  static bool is_blank(char c) {
-    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-  }
-  bool at_delim(const char* q) const {
-    return q == end_ || is_blank(*q) || *q == '\n' || (comments_ && *q == '#');
-  }
-  void skip_comment() {
-    while (p_ != end_ && *p_ != '\n') ++p_;
-  }
-  // At a '\': when only blanks follow it up to the line end, moves past that
-  // line end and returns true.
-  bool joins_next_line() {
-    const char* q = p_ + 1;
-    while (q != end_ && (*q == ' ' || *q == '\t' || *q == '\r')) ++q;
-    if (q == end_ || *q != '\n') return false;
-    p_ = q + 1;
-    ++line_;
-    return true;
-  }
-
-  const char* begin_;
-  const char* p_;
-  const char* end_;
-  size_t line_;
-  const std::string& name_;
-  bool comments_, continuations_;
 };
 
 // Appends the fan triangulation step (first, prev, v) once a polygon has
@@ -261,8 +147,8 @@ bool is_off_keyword(std::string_view t) {
 }
 
 Surface read_off(const std::string& bytes, const std::string& name) {
-  TextReader in(bytes, bom_length(bytes), 1, name, true);
-  if (!in.skip_to_token()) in.fail("no OFF header (the file holds only blanks and comments)");
+  TextReader in(bytes, bom_length(bytes), 1, name, {'#'});
+  if (!in.skip_space()) in.fail("no OFF header (the file holds only blanks and comments)");
   const std::string_view head = in.peek_token();
   // The keyword is optional: a file may start with the counts.
   if (head.find_first_not_of("0123456789") != std::string_view::npos) {
@@ -275,10 +161,10 @@ Surface read_off(const std::string& bytes, const std::string& name) {
     if (in.token_on_line() && iequals(in.peek_token(), "BINARY"))
       in.fail("binary OFF is not supported");
   }
-  if (!in.skip_to_token()) in.fail_eof("before the vertex and face counts");
+  if (!in.skip_space()) in.fail_eof("before the vertex and face counts");
   const uint64_t nv = in.count("vertex count");
   if (nv > kMaxVertices) in.fail("too many vertices (" + num(nv) + ")");
-  if (!in.skip_to_token()) in.fail_eof("before the face count");
+  if (!in.skip_space()) in.fail_eof("before the face count");
   const uint64_t nf = in.count("face count");
   in.skip_line();  // and the edge count, unused
 
@@ -291,7 +177,7 @@ Surface read_off(const std::string& bytes, const std::string& name) {
   s.triangles.reserve(3 * std::min(nf, room / 8));
 
   for (uint64_t i = 0; i < nv; ++i) {
-    if (!in.skip_to_token())
+    if (!in.skip_space())
       in.fail_eof("after " + num(i) + " of " + num(nv) + " vertices (truncated?)");
     for (int k = 0; k < 3; ++k) {
       if (k > 0 && !in.token_on_line())
@@ -301,8 +187,7 @@ Surface read_off(const std::string& bytes, const std::string& name) {
     in.skip_line();  // colours, normals, texture coordinates
   }
   for (uint64_t f = 0; f < nf; ++f) {
-    if (!in.skip_to_token())
-      in.fail_eof("after " + num(f) + " of " + num(nf) + " faces (truncated?)");
+    if (!in.skip_space()) in.fail_eof("after " + num(f) + " of " + num(nf) + " faces (truncated?)");
     const int64_t n = in.integer("vertex count of face", f);
     if (n < 3) in.fail("face " + num(f) + " has " + snum(n) + " vertices (at least 3 needed)");
     Fan fan;
@@ -324,14 +209,14 @@ Surface read_off(const std::string& bytes, const std::string& name) {
 // OBJ
 
 Surface read_obj(const std::string& bytes, const std::string& name) {
-  TextReader in(bytes, bom_length(bytes), 1, name, true, true);
+  TextReader in(bytes, bom_length(bytes), 1, name, {'#', true});
   Surface s;
   // Positive indices may in principle refer to vertices defined further
   // down: the largest one is checked at the end.
   uint64_t max_index = 0;
   size_t max_line = 0;
-  while (in.skip_to_token()) {
-    const std::string_view key = in.token();
+  while (in.skip_space()) {
+    const std::string_view key = in.token().text;
     const uint64_t nv = s.points.size() / 3;
     if (key == "v") {
       if (nv >= kMaxVertices) in.fail("too many vertices");
@@ -480,15 +365,15 @@ Surface read_stl_binary(const std::string& bytes, const std::string& name, uint3
 }
 
 Surface read_stl_ascii(const std::string& bytes, const std::string& name) {
-  TextReader in(bytes, bom_length(bytes), 1, name, false);
+  TextReader in(bytes, bom_length(bytes), 1, name, {});
   in.expect("solid", "at the start of an ASCII STL");
   in.skip_line();  // the solid's name
   Surface s;
   Welder weld(s.points, bytes.size() / 600);  // ~ 250 bytes per facet
   uint64_t facet = 0;
   std::vector<uint32_t> loop;
-  while (in.skip_to_token()) {
-    const std::string_view key = in.token();
+  while (in.skip_space()) {
+    const std::string_view key = in.token().text;
     if (iequals(key, "facet")) {
       const std::string where = "in facet " + num(facet);
       in.skip_line();  // "normal nx ny nz", unused
@@ -496,8 +381,8 @@ Surface read_stl_ascii(const std::string& bytes, const std::string& name) {
       in.expect("loop", where);
       loop.clear();
       for (;;) {
-        if (!in.skip_to_token()) in.fail_eof(where);
-        const std::string_view k = in.token();
+        if (!in.skip_space()) in.fail_eof(where);
+        const std::string_view k = in.token().text;
         if (iequals(k, "endloop")) break;
         if (!iequals(k, "vertex"))
           in.fail("expected \"vertex\" or \"endloop\" " + where + ", found " + quoted(k));
@@ -670,94 +555,9 @@ struct PlyHeader {
   size_t data_start = 0, data_line = 0;
 };
 
-void split_words(std::string_view text, std::vector<std::string_view>& words) {
-  words.clear();
-  size_t i = 0;
-  while (i < text.size()) {
-    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
-    const size_t b = i;
-    while (i < text.size() && !std::isspace(static_cast<unsigned char>(text[i]))) ++i;
-    if (i > b) words.push_back(text.substr(b, i - b));
-  }
-}
-
-PlyHeader read_ply_header(const std::string& bytes, const std::string& name) {
-  PlyHeader h;
-  bool have_format = false, done = false;
-  size_t pos = 0, line = 0;
-  std::vector<std::string_view> w;
-  while (!done) {
-    if (pos >= bytes.size())
-      fail_line(name, line, "unexpected end of file: the PLY header has no end_header line");
-    ++line;
-    const size_t eol = bytes.find('\n', pos);
-    const size_t stop = eol == std::string::npos ? bytes.size() : eol;
-    split_words(std::string_view(bytes).substr(pos, stop - pos), w);
-    pos = eol == std::string::npos ? bytes.size() : eol + 1;
-    if (line == 1) {
-      if (w.size() != 1 || w[0] != "ply")
-        fail_line(name, 1, "not a PLY file: the first line is not \"ply\"");
-      continue;
-    }
-    if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
-    if (w[0] == "format") {
-      if (w.size() != 3) fail_line(name, line, "expected \"format <type> 1.0\"");
-      if (w[1] == "ascii")
-        h.format = PlyFormat::Ascii;
-      else if (w[1] == "binary_little_endian")
-        h.format = PlyFormat::BinaryLittle;
-      else if (w[1] == "binary_big_endian")
-        h.format = PlyFormat::BinaryBig;
-      else
-        fail_line(name, line,
-                  "unknown PLY format " + quoted(w[1]) +
-                      " (known: ascii, binary_little_endian, binary_big_endian)");
-      have_format = true;
-    } else if (w[0] == "element") {
-      if (w.size() != 3) fail_line(name, line, "expected \"element <name> <count>\"");
-      PlyElement e;
-      e.name = std::string(w[1]);
-      e.line = line;
-      const std::from_chars_result r =
-          std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
-      if (r.ec != std::errc() || r.ptr != w[2].data() + w[2].size())
-        fail_line(name, line,
-                  "expected a non-negative integer count for element " + quoted(w[1]) + ", found " +
-                      quoted(w[2]));
-      h.elements.push_back(std::move(e));
-    } else if (w[0] == "property") {
-      if (h.elements.empty()) fail_line(name, line, "a property before any element");
-      PlyProperty p;
-      p.line = line;
-      if (w.size() >= 2 && w[1] == "list") {
-        if (w.size() != 5)
-          fail_line(name, line, "expected \"property list <count type> <item type> <name>\"");
-        if (!parse_ply_type(w[2], p.count_type))
-          fail_line(name, line, "unknown property type " + quoted(w[2]));
-        if (!parse_ply_type(w[3], p.type))
-          fail_line(name, line, "unknown property type " + quoted(w[3]));
-        if (!ply_is_integer(p.count_type))
-          fail_line(name, line,
-                    "the length type of list " + quoted(w[4]) + " must be an integer type");
-        p.list = true;
-        p.name = std::string(w[4]);
-      } else {
-        if (w.size() != 3) fail_line(name, line, "expected \"property <type> <name>\"");
-        if (!parse_ply_type(w[1], p.type))
-          fail_line(name, line, "unknown property type " + quoted(w[1]));
-        p.name = std::string(w[2]);
-      }
-      h.elements.back().props.push_back(std::move(p));
-    } else if (w[0] == "end_header") {
-      done = true;
-    } else {
-      fail_line(name, line, "unexpected PLY header line starting with " + quoted(w[0]));
-    }
-  }
-  if (!have_format) fail_line(name, line, "the PLY header has no format line");
-  h.data_start = pos;
-  h.data_line = line + 1;
-
+// The vertex and face elements of a header and the roles of their
+// properties: x, y, z and the vertex indices. end_line: the end_header line.
+void find_ply_roles(PlyHeader& h, const std::string& name, size_t end_line) {
   PlyElement* vertex = nullptr;
   PlyElement* face = nullptr;
   for (PlyElement& e : h.elements) {
@@ -766,8 +566,8 @@ PlyHeader read_ply_header(const std::string& bytes, const std::string& name) {
     if (slot != nullptr) fail_line(name, e.line, "a second " + e.name + " element");
     slot = &e;
   }
-  if (vertex == nullptr) fail_line(name, line, "the PLY header declares no vertex element");
-  if (face == nullptr) fail_line(name, line, "the PLY header declares no face element");
+  if (vertex == nullptr) fail_line(name, end_line, "the PLY header declares no vertex element");
+  if (face == nullptr) fail_line(name, end_line, "the PLY header declares no face element");
   vertex->is_vertex = true;
   face->is_face = true;
   if (vertex->count > kMaxVertices)
@@ -798,6 +598,85 @@ PlyHeader read_ply_header(const std::string& bytes, const std::string& name) {
   if (!indices)
     fail_line(name, face->line,
               "the face element has no vertex_indices (or vertex_index) list property");
+}
+
+PlyHeader read_ply_header(const std::string& bytes, const std::string& name) {
+  PlyHeader h;
+  bool have_format = false, done = false;
+  // The header is read line by line, blank lines included; no BOM.
+  text_scan::TextCursor in(bytes, 0, 1, name, {});
+  size_t line = 0;  // the last line read
+  std::vector<text_scan::Token> w;
+  while (!done) {
+    if (in.at_end())
+      fail_line(name, line, "unexpected end of file: the PLY header has no end_header line");
+    line = in.line();
+    in.line_tokens(w);
+    if (line == 1) {
+      if (w.size() != 1 || w[0].text != "ply")
+        fail_line(name, 1, "not a PLY file: the first line is not \"ply\"");
+      continue;
+    }
+    if (w.empty() || w[0].text == "comment" || w[0].text == "obj_info") continue;
+    if (w[0].text == "format") {
+      if (w.size() != 3) fail_line(name, line, "expected \"format <type> 1.0\"");
+      if (w[1].text == "ascii")
+        h.format = PlyFormat::Ascii;
+      else if (w[1].text == "binary_little_endian")
+        h.format = PlyFormat::BinaryLittle;
+      else if (w[1].text == "binary_big_endian")
+        h.format = PlyFormat::BinaryBig;
+      else
+        fail_line(name, line,
+                  "unknown PLY format " + quoted(w[1].text) +
+                      " (known: ascii, binary_little_endian, binary_big_endian)");
+      have_format = true;
+    } else if (w[0].text == "element") {
+      if (w.size() != 3) fail_line(name, line, "expected \"element <name> <count>\"");
+      PlyElement e;
+      e.name = std::string(w[1].text);
+      e.line = line;
+      const std::from_chars_result r =
+          std::from_chars(w[2].text.data(), w[2].text.data() + w[2].text.size(), e.count);
+      if (r.ec != std::errc() || r.ptr != w[2].text.data() + w[2].text.size())
+        fail_line(name, line,
+                  "expected a non-negative integer count for element " + quoted(w[1].text) +
+                      ", found " + quoted(w[2].text));
+      h.elements.push_back(std::move(e));
+    } else if (w[0].text == "property") {
+      if (h.elements.empty()) fail_line(name, line, "a property before any element");
+      PlyProperty p;
+      p.line = line;
+      if (w.size() >= 2 && w[1].text == "list") {
+        if (w.size() != 5)
+          fail_line(name, line, "expected \"property list <count type> <item type> <name>\"");
+        if (!parse_ply_type(w[2].text, p.count_type))
+          fail_line(name, line, "unknown property type " + quoted(w[2].text));
+        if (!parse_ply_type(w[3].text, p.type))
+          fail_line(name, line, "unknown property type " + quoted(w[3].text));
+        if (!ply_is_integer(p.count_type))
+          fail_line(name, line,
+                    "the length type of list " + quoted(w[4].text) + " must be an integer type");
+        p.list = true;
+        p.name = std::string(w[4].text);
+      } else {
+        if (w.size() != 3) fail_line(name, line, "expected \"property <type> <name>\"");
+        if (!parse_ply_type(w[1].text, p.type))
+          fail_line(name, line, "unknown property type " + quoted(w[1].text));
+        p.name = std::string(w[2].text);
+      }
+      h.elements.back().props.push_back(std::move(p));
+    } else if (w[0].text == "end_header") {
+      done = true;
+    } else {
+      fail_line(name, line, "unexpected PLY header line starting with " + quoted(w[0].text));
+    }
+  }
+  if (!have_format) fail_line(name, line, "the PLY header has no format line");
+  h.data_start = in.offset();
+  h.data_line = line + 1;
+
+  find_ply_roles(h, name, line);
   return h;
 }
 
@@ -875,7 +754,7 @@ void read_ply_binary(const std::string& bytes, const std::string& name, const Pl
 
 void read_ply_ascii(const std::string& bytes, const std::string& name, const PlyHeader& h,
                     Surface& s) {
-  TextReader in(bytes, h.data_start, h.data_line, name, false);
+  TextReader in(bytes, h.data_start, h.data_line, name, {});
   const uint64_t nv = h.num_vertices;
   for (const PlyElement& e : h.elements) {
     if (e.props.empty() || e.count == 0) continue;
@@ -886,7 +765,7 @@ void read_ply_ascii(const std::string& bytes, const std::string& name, const Ply
     if (e.is_vertex) s.points.resize(3 * fits);
     if (e.is_face) s.triangles.reserve(3 * fits);
     for (uint64_t i = 0; i < e.count; ++i) {
-      if (!in.skip_to_token())
+      if (!in.skip_space())
         in.fail_eof("after " + num(i) + " of " + num(e.count) + " " + e.name +
                     " items (truncated?)");
       if (e.is_vertex && 3 * i >= s.points.size())  // only if the bound above is wrong
@@ -951,11 +830,7 @@ Surface read_ply(const std::string& bytes, const std::string& name) {
 }  // namespace surface_io_detail
 
 SurfaceFormat surface_format_from_path(const std::string& path) {
-  const size_t slash = path.find_last_of("/\\");
-  const size_t dot = path.rfind('.');
-  std::string ext;
-  if (dot != std::string::npos && (slash == std::string::npos || dot > slash))
-    for (size_t i = dot; i < path.size(); ++i) ext += text_scan::lower(path[i]);
+  const std::string ext = text_scan::lower_extension(path);
   if (ext == ".off") return SurfaceFormat::Off;
   if (ext == ".obj") return SurfaceFormat::Obj;
   if (ext == ".stl") return SurfaceFormat::Stl;
@@ -981,40 +856,9 @@ Surface read_surface_bytes(const std::string& bytes, const std::string& name,
   throw Error(Error::Code::Internal, "read_surface_bytes: unknown format");
 }
 
-std::string read_surface_file_bytes(const std::string& path) {
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) {
-    const int e = errno;
-    throw Error(Error::Code::CannotOpen, "cannot open " + path + ": " + std::strerror(e));
-  }
-  // The size, when known, spares reallocations; the read goes to the end
-  // of the file whatever it says.
-  std::error_code ec;
-  uintmax_t hint = 0;
-  if (std::filesystem::is_regular_file(path, ec)) {
-    hint = std::filesystem::file_size(path, ec);
-    if (ec) hint = 0;
-  }
-  std::string data(std::max<uintmax_t>(hint + 1, 1 << 16), '\0');
-  size_t used = 0;
-  for (;;) {
-    if (used == data.size()) data.resize(2 * data.size());
-    const size_t want = data.size() - used;
-    const size_t got = std::fread(&data[used], 1, want, f.get());
-    used += got;
-    if (got < want) break;
-  }
-  if (std::ferror(f.get())) {
-    const int e = errno;
-    throw Error(Error::Code::CannotOpen, "cannot read " + path + ": " + std::strerror(e));
-  }
-  data.resize(used);
-  return data;
-}
-
 Surface read_surface(const std::string& path) {
   const SurfaceFormat format = surface_format_from_path(path);
-  return read_surface_bytes(read_surface_file_bytes(path), path, format);
+  return read_surface_bytes(text_scan::read_file_bytes(path), path, format);
 }
 
 }  // namespace vtm

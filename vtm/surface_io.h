@@ -20,8 +20,4 @@ SurfaceFormat surface_format_from_path(const std::string& path);
 // Throws Error(BadInput) for malformed content.
 Surface read_surface_bytes(const std::string& bytes, const std::string& name, SurfaceFormat format);
 
-// The whole content of a file; throws Error(CannotOpen) with strerror when
-// it cannot be opened or read.
-std::string read_surface_file_bytes(const std::string& path);
-
 }  // namespace vtm

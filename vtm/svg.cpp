@@ -180,8 +180,9 @@ std::string SvgWriter::str() const {
   return doc;
 }
 
-void SvgWriter::save(const std::string& path) const {
-  const std::string doc = str();
+void SvgWriter::save(const std::string& path) const { save_svg_text(path, str()); }
+
+void save_svg_text(const std::string& path, const std::string& doc) {
   AtomicFile file(path);
   if (std::fwrite(doc.data(), 1, doc.size(), file.stream()) != doc.size())
     throw Error(Error::Code::CannotCreate, "cannot write " + path);

@@ -108,6 +108,10 @@ class SvgWriter {
   std::string body_;
 };
 
+// Writes the text of an SVG document to path atomically; throws
+// Error(CannotCreate).
+void save_svg_text(const std::string& path, const std::string& doc);
+
 // Escapes & < > " ' for XML text and attribute values.
 std::string xml_escape(const std::string& s);
 
