@@ -221,6 +221,11 @@ struct MeshInfo {
   int grid[3] = {0, 0, 0};                          // sizing grid nodes
   double edge_scale = 0;                            // target edge length = edge_scale * mu(x)
   int iterations = 0;                               // optimisation iterations run
+  // The vertex count the optimisation ran with: the budget, or more when
+  // parts thinner than the tets lost vertices and the mesh was made again
+  // (budget_retries times) to keep the budget.
+  size_t sites = 0;
+  int budget_retries = 0;
   bool refinement = false;  // the refinement schedule was used (Options::refinement)
   // The optimisation's time split, summed over its iterations. On two
   // threads or more the Delaunay is built while the vertex updates are
@@ -238,13 +243,14 @@ struct MeshInfo {
   size_t islands_dropped = 0;    // tiny pieces cut off thin parts, dropped by the extraction
   size_t slivers_before = 0, slivers_after = 0, sliver_moves = 0;  // sliver removal
   size_t improve_flips = 0, improve_moves = 0;  // mesh improvement: edge removals, vertex moves
+  size_t volume_moves = 0;  // surface vertices moved off the surface by the chord gap (volume fit)
   // The quality floor after the improvement: tets below radius ratio 0.25
   // or dihedral angle 12 degrees before and after it, boundary slivers
-  // peeled off and vertex moves of their worst-tet smoothing.
-  size_t volume_moves = 0;  // surface vertices moved off the surface by the chord gap (volume fit)
-  // Crease and corner vertices of bad tets that gave up their feature.
-  size_t bad_tets_before = 0, bad_tets_after = 0, peeled_tets = 0, floor_moves = 0,
-         features_released = 0;
+  // peeled off, 2-3 and 3-2 flips, short edges collapsed, vertex moves of
+  // their worst-tet smoothing, crease and corner vertices of bad tets that
+  // gave up their feature.
+  size_t bad_tets_before = 0, bad_tets_after = 0, peeled_tets = 0, floor_flips = 0,
+         floor_collapses = 0, floor_moves = 0, features_released = 0;
   std::vector<std::pair<std::string, double>> seconds;  // per phase, in order
   // What the user should know about the result (the CLI prints them as
   // "warning: ..."): a volume more than 2% off the input's enclosed volume,

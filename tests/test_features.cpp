@@ -317,3 +317,63 @@ TEST_CASE("features at the mesh's scale: machined creases stay") {
     check_polylines(f);
   }
 }
+
+namespace {
+
+// The unit cube (25 x 25 squares a face) with its edge along x at y = z = 0
+// chamfered: the vertices on that edge (but its ends) moved to y = z =
+// 0.02, so that the strips next to it form one 45-degree chamfer 0.057
+// wide between two creases, at y = 0.04 on the face z = 0 and at z = 0.04
+// on the face y = 0.
+vtm::Surface chamfered_box() {
+  const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+  vtm::Surface b = vtm::make_box(lo, hi, 25);
+  for (size_t v = 0; v < b.num_vertices(); ++v) {
+    double* p = &b.points[3 * v];
+    if (p[1] == 0 && p[2] == 0 && p[0] > 0 && p[0] < 1) p[1] = p[2] = 0.02;
+  }
+  return b;
+}
+
+// The crease edges of f inside the box lo..hi (both ends).
+size_t creases_within(const vtm::Surface& s, const vtm::Features& f, const double lo[3],
+                      const double hi[3]) {
+  size_t count = 0;
+  for (uint32_t e = 0; e < f.num_edges(); ++e) {
+    bool inside = true;
+    for (int end = 0; end < 2; ++end)
+      for (int k = 0; k < 3; ++k) {
+        const double x = s.points[3 * size_t(f.edges[2 * e + uint32_t(end)]) + size_t(k)];
+        inside = inside && x >= lo[k] && x <= hi[k];
+      }
+    count += inside;
+  }
+  return count;
+}
+
+}  // namespace
+
+TEST_CASE("features at the mesh's scale: creases closer than the tets can follow are dropped") {
+  const vtm::Surface b = chamfered_box();
+  // The chamfer's two creases, away from the cube's corners; and the
+  // opposite edge (y = z = 1) of the cube, a plain crease.
+  const double chamfer_lo[3] = {0.1, -0.01, -0.01}, chamfer_hi[3] = {0.9, 0.05, 0.05};
+  const double edge_lo[3] = {0.1, 0.99, 0.99}, edge_hi[3] = {0.9, 1.01, 1.01};
+  const vtm::Features raw = vtm::detect_features(b, 20.0, 0.0);
+  REQUIRE(creases_within(b, raw, chamfer_lo, chamfer_hi) == 2 * 19);
+  REQUIRE(creases_within(b, raw, edge_lo, edge_hi) == 19);
+  // 20000 vertices: edges of 0.04, the chamfer is 1.4 edges wide: kept.
+  const vtm::Features fine = vtm::detect_features(b, at_scale(b, 20000));
+  CHECK(fine.crowded_dropped == 0);
+  CHECK(creases_within(b, fine, chamfer_lo, chamfer_hi) == 2 * 19);
+  // 100 vertices: edges of 0.24, the chamfer is a quarter of one: its two
+  // creases are one fold at that scale, and one of them stays for it; the
+  // cube's edges stay.
+  const vtm::Features coarse = vtm::detect_features(b, at_scale(b, 100));
+  CHECK(coarse.crowded_dropped >= 19);
+  CHECK(creases_within(b, coarse, chamfer_lo, chamfer_hi) == 19);
+  const double side_lo[3] = {0.1, 0.03, -0.01}, side_hi[3] = {0.9, 0.05, 0.01};
+  const size_t on_face_z0 = creases_within(b, coarse, side_lo, side_hi);
+  CHECK((on_face_z0 == 0 || on_face_z0 == 19));
+  CHECK(creases_within(b, coarse, edge_lo, edge_hi) == 19);
+}

@@ -1,5 +1,6 @@
 // The quality floor and the guarantees of issue "every closed surface
-// meshes well": peeling and worst-tet smoothing on hand-made meshes
+// meshes well": peeling, flips, edge collapses and worst-tet smoothing on
+// hand-made meshes
 // (vtm/worst_tets.h), and the mesher on small synthetic surfaces that used
 // to fail (a thin plate, separate boxes, a noisy sphere).
 #include <doctest/doctest.h>
@@ -114,6 +115,104 @@ TEST_CASE("worst-tet smoothing lifts an interior sliver vertex") {
   CHECK(vtm::quality_report(m).radius_ratio_min > before + 0.1);
 }
 
+// The bad tets (radius ratio < 0.25 or dihedral < 12 degrees) of m.
+size_t bad_tets(const vtm::TetMesh& m) {
+  size_t bad = 0;
+  const double* P = m.points.data();
+  for (size_t t = 0; t < m.num_tets(); ++t) {
+    const uint32_t* q = &m.tets[4 * t];
+    const vtm::TetShape s = vtm::tet_shape(P + 3 * q[0], P + 3 * q[1], P + 3 * q[2], P + 3 * q[3]);
+    bad += s.radius_ratio < 0.25 || s.min_dihedral < 12;
+  }
+  return bad;
+}
+
+double volume(const vtm::TetMesh& m) {
+  double v = 0;
+  const double* P = m.points.data();
+  for (size_t t = 0; t < m.num_tets(); ++t) {
+    const uint32_t* q = &m.tets[4 * t];
+    v += vtm::tet_volume(P + 3 * q[0], P + 3 * q[1], P + 3 * q[2], P + 3 * q[3]);
+  }
+  return v;
+}
+
+TEST_CASE("flips round the bad tets of vertices that cannot move") {
+  // The Delaunay tets of random points are full of slivers; with every
+  // vertex fixed, in one pass (the later ones release fixed vertices),
+  // only peeling and the 2-3 and 3-2 flips can act, and flips keep the
+  // vertices and the volume.
+  vtm::TetMesh m = vtm_test::delaunay_mesh(400, 7, true);
+  const double volume_before = volume(m);
+  const size_t bad_before = bad_tets(m);
+  std::vector<VertexFreedom> freedom(m.num_vertices(), VertexFreedom::fixed);
+  vtm::WorstTetOptions one_pass;
+  one_pass.passes = 1;
+  const vtm::WorstTetStats s = vtm::repair_worst_tets(m, freedom, nullptr, one_pass);
+  CHECK(s.bad_before == bad_before);
+  CHECK(s.flips > 10);
+  CHECK(s.moves == 0);
+  CHECK(s.collapses == 0);
+  CHECK(vtm::check_mesh(m).empty());
+  CHECK(m.tet_refs.size() == m.num_tets());
+  // Each peel removes one bad tet; the flips removed more.
+  CHECK(s.bad_after + s.peeled + s.flips / 2 <= bad_before);
+  CHECK(s.bad_after == bad_tets(m));
+  CHECK(m.num_vertices() == 400 - s.dropped_vertices);
+  // Peeling takes off flat tets: a little volume, never much.
+  CHECK(volume(m) <= volume_before);
+  CHECK(volume(m) > 0.95 * volume_before);
+}
+
+TEST_CASE("a short edge the smoothing cannot lengthen is collapsed") {
+  // Random points and one more at 1/1000 of the box from an interior one:
+  // its tets are bad through their short edge. No vertex can move (on the
+  // surface, but no surface to project on), so only a collapse removes it.
+  vtm::TetMesh m = vtm_test::delaunay_mesh(300, 3, false);
+  // The point nearest the box's centre, and a twin next to it.
+  const double centre[3] = {0.3, -1.7, 1e3};
+  size_t near = 0;
+  double best = INFINITY;
+  for (size_t v = 0; v < m.num_vertices(); ++v) {
+    double d = 0;
+    for (int k = 0; k < 3; ++k) d += std::pow(m.points[3 * v + size_t(k)] - centre[k], 2);
+    if (d < best) best = d, near = v;
+  }
+  std::vector<double> points = m.points;
+  points.insert(points.end(), {points[3 * near] + 2e-3, points[3 * near + 1] + 1e-3,
+                               points[3 * near + 2] + 0.5e-3});
+  vtm_delaunay::Delaunay d;
+  d.build(points.data(), points.size() / 3);
+  m.points = points;
+  m.tets = d.finite_tets();
+  m.triangles = vtm::boundary_triangles(m);
+  REQUIRE(vtm::check_mesh(m).empty());
+  const size_t vertices_before = m.num_vertices();
+  const double volume_before = volume(m);
+  std::vector<VertexFreedom> freedom(m.num_vertices(), VertexFreedom::on_surface);
+  const vtm::WorstTetStats s = vtm::repair_worst_tets(m, freedom, nullptr);
+  CHECK(s.collapses >= 1);
+  CHECK(s.moves == 0);
+  CHECK(s.dropped_vertices >= s.collapses);
+  CHECK(m.num_vertices() == vertices_before - s.dropped_vertices);
+  CHECK(freedom.size() == m.num_vertices());
+  CHECK(vtm::check_mesh(m).empty());
+  // The twin and its neighbour are one vertex now: no edge that short.
+  double shortest = INFINITY;
+  for (size_t t = 0; t < m.num_tets(); ++t)
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) {
+        const double* a = &m.points[3 * size_t(m.tets[4 * t + size_t(i)])];
+        const double* b = &m.points[3 * size_t(m.tets[4 * t + size_t(j)])];
+        shortest =
+            std::min(shortest, std::sqrt(std::pow(a[0] - b[0], 2) + std::pow(a[1] - b[1], 2) +
+                                         std::pow(a[2] - b[2], 2)));
+      }
+  CHECK(shortest > 1e-2);
+  CHECK(s.bad_after < s.bad_before);
+  CHECK(std::fabs(volume(m) - volume_before) < 0.05 * volume_before);
+}
+
 TEST_CASE("a thin plate: no slivers, and a warning with the budget that would resolve it") {
   const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 0.02};
   const Meshed m = run(vtm::make_box(lo, hi, 10), 1500, 1.0);
@@ -122,8 +221,9 @@ TEST_CASE("a thin plate: no slivers, and a warning with the budget that would re
   CHECK(m.report.dihedral_min >= 12.0);
   REQUIRE(!m.info.warnings.empty());
   CHECK(m.info.warnings[0].find("vertices would resolve them") != std::string::npos);
-  // (The budget is not kept here: vertices in a plate thinner than the
-  // tets are dropped again after every refill.)
+  // (The budget is not kept here, a known limit: in a plate thinner than
+  // the tets the refinement stages find too few sites inside, and vertices
+  // are dropped again after every refill and every try.)
 }
 
 TEST_CASE("separate boxes: every one meshed, the budget kept") {

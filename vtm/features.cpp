@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kdtree.h"
 #include "parallel.h"
 #include "vec3.h"
 
@@ -176,6 +177,73 @@ double polyline_length(const Surface& s, const Features& f, size_t p) {
                         (a[2] - b[2]) * (a[2] - b[2]));
   }
   return length;
+}
+
+// The crease edges (as vertex pairs a < b) of the crowded polylines of f.
+// Two creases closer than r are one fold at the mesh's scale (a chamfer
+// narrower than the tets, the facets of a thin faceted tube): one of them
+// is kept, longest first. A polyline is dropped when it runs closer than r
+// to a kept one over at least kCrowdedShare of its length, not counting 2r
+// at each end of an open one (where creases meet at corners). Samples
+// every r/2 along the polylines, in a kd-tree.
+std::vector<std::pair<uint32_t, uint32_t>> crowded_creases(const Surface& s, const Features& f,
+                                                           double r) {
+  std::vector<double> xyz, arc, lengths(f.num_polylines(), 0.0);
+  std::vector<uint32_t> owner;
+  for (size_t p = 0; p < f.num_polylines(); ++p) {
+    double along = 0;
+    for (size_t i = f.polyline_offsets[p]; i + 1 < f.polyline_offsets[p + 1]; ++i) {
+      const double* a = &s.points[3 * size_t(f.polyline_vertices[i])];
+      const double* b = &s.points[3 * size_t(f.polyline_vertices[i + 1])];
+      double d[3];
+      vec3::sub(b, a, d);
+      const double length = vec3::norm(d);
+      const double steps = std::max(1.0, std::ceil(length / (0.5 * r)));
+      // Creases far longer than the mesh's edges: no crowding judged.
+      if (!(double(arc.size()) + steps <= double(kMaxCrowdingSamples))) return {};
+      for (size_t k = 0; k < size_t(steps); ++k) {
+        const double t = (double(k) + 0.5) / steps;
+        for (int c = 0; c < 3; ++c) xyz.push_back(a[c] + t * d[c]);
+        arc.push_back(along + t * length);
+        owner.push_back(uint32_t(p));
+      }
+      along += length;
+    }
+    lengths[p] = along;
+  }
+  const PointTree tree(xyz.data(), arc.size());
+  std::vector<uint32_t> first(f.num_polylines() + 1, 0);  // samples of each polyline
+  for (uint32_t p : owner) ++first[p + 1];
+  for (size_t p = 0; p < f.num_polylines(); ++p) first[p + 1] += first[p];
+  std::vector<uint32_t> order(f.num_polylines());
+  for (uint32_t p = 0; p < order.size(); ++p) order[p] = p;
+  std::stable_sort(order.begin(), order.end(),
+                   [&lengths](uint32_t x, uint32_t y) { return lengths[x] > lengths[y]; });
+  std::vector<uint8_t> kept(f.num_polylines(), 0);
+  std::vector<std::pair<uint32_t, double>> near;
+  std::vector<std::pair<uint32_t, uint32_t>> out;
+  for (uint32_t p : order) {
+    size_t judged = 0, crowded = 0;
+    for (uint32_t i = first[p]; i < first[p + 1]; ++i) {
+      if (!f.polyline_closed(p) && (arc[i] < 2 * r || arc[i] > lengths[p] - 2 * r)) continue;
+      ++judged;
+      tree.within(&xyz[3 * i], r * r, near);
+      for (const auto& hit : near)
+        if (kept[owner[hit.first]]) {
+          ++crowded;
+          break;
+        }
+    }
+    if (judged == 0 || double(crowded) < kCrowdedShare * double(judged)) {
+      kept[p] = 1;
+      continue;
+    }
+    const uint32_t* v = &f.polyline_vertices[f.polyline_offsets[p]];
+    for (size_t i = 0; i + 1 < f.polyline_offsets[p + 1] - f.polyline_offsets[p]; ++i)
+      out.emplace_back(std::min(v[i], v[i + 1]), std::max(v[i], v[i + 1]));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace features_detail
@@ -362,6 +430,23 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
     f.smooth_at_scale = dropped.size();
   }
 
+  // Crowded creases: where two creases run closer than a fraction of a
+  // target edge, no mesh can follow both without slivers between them (the
+  // facets of a thin faceted tube, a chamfer narrower than the tets).
+  if (options.scale > 0 && f.num_edges() > 0) {
+    std::vector<std::pair<uint32_t, uint32_t>> crowded =
+        crowded_creases(s, f, kCrowdedDistance * options.scale);
+    if (!crowded.empty()) {
+      f.crowded_dropped = crowded.size();
+      dropped.insert(dropped.end(), crowded.begin(), crowded.end());
+      std::sort(dropped.begin(), dropped.end());
+      const size_t smooth = f.smooth_at_scale, crowded_count = f.crowded_dropped;
+      f = detect_creases(s, adj, angle_degrees, dropped);
+      f.smooth_at_scale = smooth;
+      f.crowded_dropped = crowded_count;
+    }
+  }
+
   // Short isolated creases: open polylines whose two ends touch no other
   // crease, shorter than min_isolated_length times the bounding-box
   // diagonal or than two target edges (no mesh edge can follow them).
@@ -393,9 +478,10 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
   const size_t short_dropped = dropped.size() - before_short;
   if (short_dropped > 0) {
     std::sort(dropped.begin(), dropped.end());
-    const size_t smooth = f.smooth_at_scale;
+    const size_t smooth = f.smooth_at_scale, crowded_count = f.crowded_dropped;
     f = detect_creases(s, adj, angle_degrees, dropped);
     f.smooth_at_scale = smooth;
+    f.crowded_dropped = crowded_count;
   }
   f.candidate_edges = f.num_edges() + dropped.size();
   f.short_dropped = short_dropped;

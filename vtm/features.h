@@ -50,6 +50,9 @@ struct Features {
   // between their two triangles, those of them not sharp at the mesh's
   // scale, and those dropped as short isolated creases.
   size_t candidate_edges = 0, smooth_at_scale = 0, short_dropped = 0;
+  // Of them, those of polylines running closer than kCrowdedDistance target
+  // edges to another crease over most of their length (dropped).
+  size_t crowded_dropped = 0;
 
   size_t num_edges() const { return edges.size() / 2; }
   size_t num_polylines() const {
@@ -125,6 +128,12 @@ constexpr double kHardAngle = 1.0471975511965976;
 // The patch of crease_at_scale stops growing at this many triangles.
 constexpr size_t kMaxPatchFaces = 4096;
 constexpr double kSpreadWeight = 2.0;
+// Creases closer than this many target edges to another crease over at
+// least kCrowdedShare of their length are dropped; at most this many
+// samples are spent judging that (beyond: no crease is judged crowded).
+constexpr double kCrowdedDistance = 0.3;
+constexpr double kCrowdedShare = 0.5;
+constexpr size_t kMaxCrowdingSamples = size_t(1) << 22;
 struct ScaleAngles {
   double jump = 0;    // radians between the two sides' mean normals
   double spread = 0;  // radians: the larger side's mean angle to its own mean normal

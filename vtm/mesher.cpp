@@ -41,22 +41,38 @@ constexpr double kRefillShare = 0.005;
 constexpr double kVolumeTolerance = 0.02;
 constexpr int kRefillRounds = 3;
 constexpr int kRefillIterations = 8;
+// The budget is for the output. When the extraction and the quality floor
+// still lose more than this share of it (parts thinner than the tets, whose
+// surface keeps drawing vertices that no tet keeps), the mesh is made again
+// from the initial sites with the budget raised in proportion, at most
+// kBudgetRetries times; the run nearest the budget is kept.
+constexpr double kBudgetTolerance = 0.01;
+constexpr int kBudgetRetries = 2;
 
 // Vertex density of a good isotropic tet mesh of edge length L: that of
 // the face-centred cubic packing, sqrt(2) / L^3.
 constexpr double kVerticesPerCubicEdge = 1.4142135623730951;
 
+// Wall time per phase, in order; a phase run again (the budget's second
+// try) adds to its first entry.
 class Clock {
  public:
-  explicit Clock(MeshInfo& info) : info_(info), start_(std::chrono::steady_clock::now()) {}
+  Clock() : start_(std::chrono::steady_clock::now()) {}
   void lap(const char* phase) {
     const auto now = std::chrono::steady_clock::now();
-    info_.seconds.emplace_back(phase, std::chrono::duration<double>(now - start_).count());
+    const double seconds = std::chrono::duration<double>(now - start_).count();
     start_ = now;
+    for (auto& entry : seconds_)
+      if (entry.first == phase) {
+        entry.second += seconds;
+        return;
+      }
+    seconds_.emplace_back(phase, seconds);
   }
+  const std::vector<std::pair<std::string, double>>& seconds() const { return seconds_; }
 
  private:
-  MeshInfo& info_;
+  std::vector<std::pair<std::string, double>> seconds_;
   std::chrono::steady_clock::time_point start_;
 };
 
@@ -515,12 +531,14 @@ void improve_stage(const MeshContext& c, const std::vector<uint32_t>& source,
   // The boundary's volume: surface vertices off the surface by the chord
   // gap of their triangles.
   info.volume_moves = fit_boundary_volume(result, freedom, tree);
-  // The quality floor: the bad tets left, peeled off the boundary or
-  // smoothed by their worst tet.
+  // The quality floor: the bad tets left, peeled off the boundary, flipped,
+  // smoothed by their worst tet or, last, their short edges collapsed.
   const WorstTetStats ws = repair_worst_tets(result, freedom, &tree);
   info.bad_tets_before = ws.bad_before;
   info.bad_tets_after = ws.bad_after;
   info.peeled_tets = ws.peeled;
+  info.floor_flips = ws.flips;
+  info.floor_collapses = ws.collapses;
   info.floor_moves = ws.moves;
   info.features_released = ws.released;
   info.dropped_vertices += ws.dropped_vertices;
@@ -589,7 +607,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   using namespace mesher_detail;
   check_options(options);
   MeshInfo info;
-  Clock clock(info);
+  Clock clock;
 
   // §3.1-3.2: the input boundary, validated and repaired; its sharp
   // features and local feature size.
@@ -609,9 +627,33 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   clock.lap("sizing");
 
   const MeshContext context{options, domain, field, mu};
-  size_t n = vertex_count(options, field);
+  const size_t wanted = vertex_count(options, field);
+  const MeshInfo before = info;
+  size_t n = wanted;
   TetMesh result = mesh_at_count(context, n, info, clock);
-  info.warnings = result_warnings(result, domain.report, n, info.edge_scale);
+  info.sites = n;
+  const auto miss = [wanted](size_t count) { return std::abs(double(count) - double(wanted)); };
+  // A try is worth making when the last one placed all its sites (in a
+  // domain thinner than the tets everywhere, the refinement stages find too
+  // few, and more would not be placed either).
+  size_t asked = wanted, sites = n, count = result.num_vertices();
+  for (int retry = 1;
+       retry <= kBudgetRetries && count > 0 && miss(count) > kBudgetTolerance * double(wanted) &&
+       double(sites) >= (1 - kBudgetTolerance) * double(asked);
+       ++retry) {
+    MeshInfo again = before;
+    asked = sites = size_t(std::llround(double(sites) * double(wanted) / double(count)));
+    TetMesh other = mesh_at_count(context, sites, again, clock);
+    count = other.num_vertices();
+    again.sites = sites;
+    if (miss(count) < miss(result.num_vertices())) {
+      result = std::move(other);
+      info = std::move(again);
+    }
+    info.budget_retries = retry;
+  }
+  info.warnings = result_warnings(result, domain.report, info.sites, info.edge_scale);
+  info.seconds = clock.seconds();
   if (info_out) *info_out = std::move(info);
   return result;
 }

@@ -40,9 +40,11 @@ struct WorstTetOptions {
 struct WorstTetStats {
   size_t bad_before = 0, bad_after = 0;  // bad tets
   size_t peeled = 0;                     // tets removed
+  size_t flips = 0;                      // 2-3 and 3-2 flips accepted
+  size_t collapses = 0;                  // short edges collapsed (one vertex fewer each)
   size_t moves = 0;                      // vertex moves accepted
   size_t released = 0;                   // fixed (crease, corner) vertices made movable
-  size_t dropped_vertices = 0;           // vertices left without tets by peeling
+  size_t dropped_vertices = 0;           // vertices left without tets (peeling, collapses)
 };
 
 // Inputs:  mesh     a valid mesh (tets positively oriented, mesh.triangles

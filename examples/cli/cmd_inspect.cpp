@@ -82,7 +82,7 @@ struct Inspection {
   double feature_angle = 0;
   vtm::SurfaceReport report;
   size_t crease_edges = 0, crease_polylines = 0, corners = 0;
-  size_t crease_candidates = 0, smooth_at_scale = 0, short_dropped = 0;
+  size_t crease_candidates = 0, smooth_at_scale = 0, short_dropped = 0, crowded_dropped = 0;
   double feature_scale = 0;
   size_t lfs_samples = 0, lfs_poles = 0;
   int lfs_rounds = 0;
@@ -130,6 +130,7 @@ Inspection inspect(const InspectArgs& a) {
   r.crease_candidates = f.candidate_edges;
   r.smooth_at_scale = f.smooth_at_scale;
   r.short_dropped = f.short_dropped;
+  r.crowded_dropped = f.crowded_dropped;
   r.crease_edges = f.num_edges();
   r.crease_polylines = f.num_polylines();
   r.corners = f.corners.size();
@@ -218,8 +219,9 @@ void print_text(const Inspection& r) {
   line("feature scale", fmt("%.9g", r.feature_scale) + " (target edge length)");
   line("crease edges", count(r.crease_edges) + " kept of " + count(r.crease_candidates) +
                            " sharp edges; dropped: " + count(r.smooth_at_scale) +
-                           " not sharp at the scale, " + count(r.short_dropped) +
-                           " short and isolated");
+                           " not sharp at the scale, " + count(r.crowded_dropped) +
+                           " crowded (creases closer than the tets can follow), " +
+                           count(r.short_dropped) + " short and isolated");
   line("crease polylines", count(r.crease_polylines));
   line("corners", count(r.corners));
   line("lfs samples", count(r.lfs_samples) + " (" + std::to_string(r.lfs_rounds) + " round" +
@@ -321,6 +323,7 @@ void print_json(const Inspection& r) {
   key("crease_edges", count(r.crease_edges));
   key("crease_candidates", count(r.crease_candidates));
   key("creases_smooth_at_scale", count(r.smooth_at_scale));
+  key("creases_crowded_dropped", count(r.crowded_dropped));
   key("creases_short_dropped", count(r.short_dropped));
   key("crease_polylines", count(r.crease_polylines));
   key("corners", count(r.corners));

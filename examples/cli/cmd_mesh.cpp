@@ -140,9 +140,17 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
     if (info.bad_tets_before)
       std::printf(
           "  quality floor    %zu bad tets (radius ratio < 0.25 or dihedral < 12 degrees) -> %zu: "
-          "%zu peeled off the boundary, %zu vertex moves, %zu crease or corner vertices released\n",
-          info.bad_tets_before, info.bad_tets_after, info.peeled_tets, info.floor_moves,
-          info.features_released);
+          "%zu peeled off the boundary, %zu flips, %zu edge collapses, %zu vertex moves, %zu "
+          "crease "
+          "or corner vertices released\n",
+          info.bad_tets_before, info.bad_tets_after, info.peeled_tets, info.floor_flips,
+          info.floor_collapses, info.floor_moves, info.features_released);
+    if (info.budget_retries)
+      std::printf(
+          "  budget           made again %d time(s) to keep the budget: %zu sites for the mesh "
+          "kept "
+          "(thin parts lose vertices)\n",
+          info.budget_retries, info.sites);
     if (info.dropped_vertices || info.refilled_vertices || info.islands_dropped)
       std::printf(
           "  extraction       %zu vertices left outside the mesh were dropped (%zu put back inside "
