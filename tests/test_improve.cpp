@@ -9,6 +9,7 @@
 #include <tuple>
 #include <vector>
 
+#include "test_util.h"
 #include "vtm.h"
 #include "vtm/aabb_tree.h"
 #include "vtm/improve.h"
@@ -18,10 +19,9 @@ namespace {
 
 using vtm::VertexFreedom;
 
-// The sum of the signed tet volumes, and the radius ratio's minimum and
-// mean, as the quality report gives them.
-double volume(const vtm::TetMesh& m) { return vtm::quality_report(m).volume; }
+using vtm_test::mesh_volume;
 
+// The radius ratio's minimum and mean, as the quality report gives them.
 std::pair<double, double> min_mean(const vtm::TetMesh& m) {
   const vtm::QualityReport r = vtm::quality_report(m);
   return {r.radius_ratio_min, r.radius_ratio_mean};
@@ -77,7 +77,7 @@ TEST_CASE("edge removal: the 3-2 flip and larger rings where they raise quality,
     CAPTURE(k);
     vtm::TetMesh m = tets_around_an_edge(k, h);
     const auto before = min_mean(m);
-    const double v0 = volume(m);
+    const double v0 = mesh_volume(m);
     const auto boundary = triangle_set(m.triangles);
     const std::vector<VertexFreedom> fixed(m.num_vertices(), VertexFreedom::fixed);
     const vtm::ImproveStats s = vtm::improve_mesh(m, fixed, nullptr);
@@ -85,7 +85,7 @@ TEST_CASE("edge removal: the 3-2 flip and larger rings where they raise quality,
     CHECK(s.moves == 0);
     REQUIRE(m.num_tets() == tets_after);
     check_valid(m);
-    CHECK(std::abs(volume(m) - v0) < 1e-12);
+    CHECK(std::abs(mesh_volume(m) - v0) < 1e-12);
     CHECK(triangle_set(vtm::boundary_triangles(m)) == boundary);  // the boundary is untouched
     CHECK(m.tet_refs == std::vector<int>(tets_after, 7));         // refs follow the tets
     for (size_t t = 0; t < m.num_tets(); ++t) {  // ab is gone: no tet has both a (0) and b (1)
@@ -165,7 +165,7 @@ TEST_CASE(
   CHECK(m.num_vertices() == delaunay.num_vertices());
   CHECK(m.triangles == delaunay.triangles);
   CHECK(triangle_set(vtm::boundary_triangles(m)) == triangle_set(delaunay.triangles));
-  CHECK(std::abs(volume(m) - volume(delaunay)) < 1e-3 * volume(delaunay));
+  CHECK(std::abs(mesh_volume(m) - mesh_volume(delaunay)) < 1e-3 * mesh_volume(delaunay));
   size_t moved_on_surface = 0;
   for (size_t v = 0; v < freedom.size(); ++v) {
     const double* p = &m.points[3 * v];

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mesh_fixtures.h"
+#include "test_util.h"
 #include "vtm.h"
 #include "vtm/aabb_tree.h"
 #include "vtm/quality.h"
@@ -127,15 +128,7 @@ size_t bad_tets(const vtm::TetMesh& m) {
   return bad;
 }
 
-double volume(const vtm::TetMesh& m) {
-  double v = 0;
-  const double* P = m.points.data();
-  for (size_t t = 0; t < m.num_tets(); ++t) {
-    const uint32_t* q = &m.tets[4 * t];
-    v += vtm::tet_volume(P + 3 * q[0], P + 3 * q[1], P + 3 * q[2], P + 3 * q[3]);
-  }
-  return v;
-}
+using vtm_test::mesh_volume;
 
 TEST_CASE("flips round the bad tets of vertices that cannot move") {
   // The Delaunay tets of random points are full of slivers; with every
@@ -143,7 +136,7 @@ TEST_CASE("flips round the bad tets of vertices that cannot move") {
   // only peeling and the 2-3 and 3-2 flips can act, and flips keep the
   // vertices and the volume.
   vtm::TetMesh m = vtm_test::delaunay_mesh(400, 7, true);
-  const double volume_before = volume(m);
+  const double volume_before = mesh_volume(m);
   const size_t bad_before = bad_tets(m);
   std::vector<VertexFreedom> freedom(m.num_vertices(), VertexFreedom::fixed);
   vtm::WorstTetOptions one_pass;
@@ -160,8 +153,8 @@ TEST_CASE("flips round the bad tets of vertices that cannot move") {
   CHECK(s.bad_after == bad_tets(m));
   CHECK(m.num_vertices() == 400 - s.dropped_vertices);
   // Peeling takes off flat tets: a little volume, never much.
-  CHECK(volume(m) <= volume_before);
-  CHECK(volume(m) > 0.95 * volume_before);
+  CHECK(mesh_volume(m) <= volume_before);
+  CHECK(mesh_volume(m) > 0.95 * volume_before);
 }
 
 TEST_CASE("a short edge the smoothing cannot lengthen is collapsed") {
@@ -188,7 +181,7 @@ TEST_CASE("a short edge the smoothing cannot lengthen is collapsed") {
   m.triangles = vtm::boundary_triangles(m);
   REQUIRE(vtm::check_mesh(m).empty());
   const size_t vertices_before = m.num_vertices();
-  const double volume_before = volume(m);
+  const double volume_before = mesh_volume(m);
   std::vector<VertexFreedom> freedom(m.num_vertices(), VertexFreedom::on_surface);
   const vtm::WorstTetStats s = vtm::repair_worst_tets(m, freedom, nullptr);
   CHECK(s.collapses >= 1);
@@ -210,7 +203,7 @@ TEST_CASE("a short edge the smoothing cannot lengthen is collapsed") {
       }
   CHECK(shortest > 1e-2);
   CHECK(s.bad_after < s.bad_before);
-  CHECK(std::fabs(volume(m) - volume_before) < 0.05 * volume_before);
+  CHECK(std::fabs(mesh_volume(m) - volume_before) < 0.05 * volume_before);
 }
 
 TEST_CASE("a thin plate: no slivers, and a warning with the budget that would resolve it") {

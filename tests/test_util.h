@@ -1,4 +1,4 @@
-// Helpers shared by the tests: plain checks on surfaces, written once.
+// Helpers shared by the tests: plain checks on surfaces and meshes, written once.
 #pragma once
 
 #include <cstddef>
@@ -36,5 +36,8 @@ inline bool closed_and_oriented(const vtm::Surface& s) {
   }
   return true;
 }
+
+// The volume of a tet mesh: the sum of its tets' signed volumes.
+inline double mesh_volume(const vtm::TetMesh& m) { return vtm::quality_report(m).volume; }
 
 }  // namespace vtm_test
