@@ -216,6 +216,10 @@ struct MeshInfo {
   // and that scale (the target edge length they were judged at).
   size_t crease_candidates = 0;
   double feature_scale = 0;
+  // Of the dropped ones, those of creases running closer to a longer one
+  // than the tets can follow (merged into it), and about the vertex budget
+  // that would keep them all (0: none dropped).
+  size_t crowded_creases = 0, crowded_keep_vertices = 0;
   size_t surface_samples = 0, crease_samples = 0;
   double lfs_min = 0, lfs_median = 0, lfs_max = 0;  // 0 when uniform (K = 0: not needed)
   int grid[3] = {0, 0, 0};                          // sizing grid nodes

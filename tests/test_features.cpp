@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 #include <utility>
@@ -376,4 +377,11 @@ TEST_CASE("features at the mesh's scale: creases closer than the tets can follow
   const size_t on_face_z0 = creases_within(b, coarse, side_lo, side_hi);
   CHECK((on_face_z0 == 0 || on_face_z0 == 19));
   CHECK(creases_within(b, coarse, edge_lo, edge_hi) == 19);
+  // Both creases stay below the scale at which the 0.057 between them is
+  // kCrowdedDistance edges.
+  const double keep = 0.04 * std::sqrt(2.0) / vtm::features_detail::kCrowdedDistance;
+  CHECK(coarse.crowded_keep_scale == doctest::Approx(keep).epsilon(0.05));
+  vtm::FeatureOptions finer;
+  finer.scale = 0.95 * coarse.crowded_keep_scale;
+  CHECK(creases_within(b, vtm::detect_features(b, finer), chamfer_lo, chamfer_hi) == 2 * 19);
 }

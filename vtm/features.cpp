@@ -187,7 +187,8 @@ double polyline_length(const Surface& s, const Features& f, size_t p) {
 // at each end of an open one (where creases meet at corners). Samples
 // every r/2 along the polylines, in a kd-tree.
 std::vector<std::pair<uint32_t, uint32_t>> crowded_creases(const Surface& s, const Features& f,
-                                                           double r) {
+                                                           double r, double* keep_radius) {
+  *keep_radius = 0;
   std::vector<double> xyz, arc, lengths(f.num_polylines(), 0.0);
   std::vector<uint32_t> owner;
   for (size_t p = 0; p < f.num_polylines(); ++p) {
@@ -222,27 +223,35 @@ std::vector<std::pair<uint32_t, uint32_t>> crowded_creases(const Surface& s, con
   std::vector<uint8_t> kept(f.num_polylines(), 0);
   std::vector<std::pair<uint32_t, double>> near;
   std::vector<std::pair<uint32_t, uint32_t>> out;
+  std::vector<double> gaps;  // per crowded sample, the distance to the nearest kept crease
+  double keep = INFINITY;
   for (uint32_t p : order) {
-    size_t judged = 0, crowded = 0;
+    size_t judged = 0;
+    gaps.clear();
     for (uint32_t i = first[p]; i < first[p + 1]; ++i) {
       if (!f.polyline_closed(p) && (arc[i] < 2 * r || arc[i] > lengths[p] - 2 * r)) continue;
       ++judged;
       tree.within(&xyz[3 * i], r * r, near);
+      double gap2 = INFINITY;
       for (const auto& hit : near)
-        if (kept[owner[hit.first]]) {
-          ++crowded;
-          break;
-        }
+        if (kept[owner[hit.first]]) gap2 = std::min(gap2, hit.second);
+      if (gap2 < INFINITY) gaps.push_back(std::sqrt(gap2));
     }
-    if (judged == 0 || double(crowded) < kCrowdedShare * double(judged)) {
+    if (judged == 0 || double(gaps.size()) < kCrowdedShare * double(judged)) {
       kept[p] = 1;
       continue;
     }
+    // Below this radius, fewer than kCrowdedShare of its samples would
+    // have a kept crease near: the polyline would stay.
+    const size_t at = size_t(std::ceil(kCrowdedShare * double(judged))) - 1;
+    std::nth_element(gaps.begin(), gaps.begin() + std::ptrdiff_t(at), gaps.end());
+    keep = std::min(keep, gaps[at]);
     const uint32_t* v = &f.polyline_vertices[f.polyline_offsets[p]];
     for (size_t i = 0; i + 1 < f.polyline_offsets[p + 1] - f.polyline_offsets[p]; ++i)
       out.emplace_back(std::min(v[i], v[i + 1]), std::max(v[i], v[i + 1]));
   }
   std::sort(out.begin(), out.end());
+  if (!out.empty()) *keep_radius = keep;
   return out;
 }
 
@@ -434,16 +443,19 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
   // target edge, no mesh can follow both without slivers between them (the
   // facets of a thin faceted tube, a chamfer narrower than the tets).
   if (options.scale > 0 && f.num_edges() > 0) {
+    double keep_radius = 0;
     std::vector<std::pair<uint32_t, uint32_t>> crowded =
-        crowded_creases(s, f, kCrowdedDistance * options.scale);
+        crowded_creases(s, f, kCrowdedDistance * options.scale, &keep_radius);
     if (!crowded.empty()) {
       f.crowded_dropped = crowded.size();
+      f.crowded_keep_scale = keep_radius / kCrowdedDistance;
       dropped.insert(dropped.end(), crowded.begin(), crowded.end());
       std::sort(dropped.begin(), dropped.end());
-      const size_t smooth = f.smooth_at_scale, crowded_count = f.crowded_dropped;
+      const Features counts = f;
       f = detect_creases(s, adj, angle_degrees, dropped);
-      f.smooth_at_scale = smooth;
-      f.crowded_dropped = crowded_count;
+      f.smooth_at_scale = counts.smooth_at_scale;
+      f.crowded_dropped = counts.crowded_dropped;
+      f.crowded_keep_scale = counts.crowded_keep_scale;
     }
   }
 
@@ -478,10 +490,11 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
   const size_t short_dropped = dropped.size() - before_short;
   if (short_dropped > 0) {
     std::sort(dropped.begin(), dropped.end());
-    const size_t smooth = f.smooth_at_scale, crowded_count = f.crowded_dropped;
+    const Features counts = f;
     f = detect_creases(s, adj, angle_degrees, dropped);
-    f.smooth_at_scale = smooth;
-    f.crowded_dropped = crowded_count;
+    f.smooth_at_scale = counts.smooth_at_scale;
+    f.crowded_dropped = counts.crowded_dropped;
+    f.crowded_keep_scale = counts.crowded_keep_scale;
   }
   f.candidate_edges = f.num_edges() + dropped.size();
   f.short_dropped = short_dropped;

@@ -51,8 +51,10 @@ struct Features {
   // scale, and those dropped as short isolated creases.
   size_t candidate_edges = 0, smooth_at_scale = 0, short_dropped = 0;
   // Of them, those of polylines running closer than kCrowdedDistance target
-  // edges to another crease over most of their length (dropped).
+  // edges to another crease over most of their length (dropped), and the
+  // target edge length at which they would all stay (about; 0: none).
   size_t crowded_dropped = 0;
+  double crowded_keep_scale = 0;
 
   size_t num_edges() const { return edges.size() / 2; }
   size_t num_polylines() const {

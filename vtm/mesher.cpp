@@ -198,6 +198,14 @@ double feature_scale(const SurfaceReport& report, const Options& options) {
   return std::cbrt(kVerticesPerCubicEdge * volume / double(options.vertices));
 }
 
+size_t vertices_for_scale(const SurfaceReport& report, double scale) {
+  using namespace mesher_detail;
+  const double volume = std::fabs(report.volume);
+  if (!(scale > 0) || !(volume > 0)) return 0;
+  const double n = kVerticesPerCubicEdge * volume / (scale * scale * scale);
+  return n < 1e12 ? size_t(std::ceil(n / 1000)) * 1000 : size_t(1e12);
+}
+
 Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info, bool with_lfs) {
   using namespace mesher_detail;
   Domain d;
@@ -216,6 +224,8 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   info.crease_edges = d.features.num_edges();
   info.corners = d.features.corners.size();
   info.crease_candidates = d.features.candidate_edges;
+  info.crowded_creases = d.features.crowded_dropped;
+  info.crowded_keep_vertices = vertices_for_scale(d.report, d.features.crowded_keep_scale);
   if (!with_lfs) return d;
   LfsOptions lfs_options;
   lfs_options.feature_angle_degrees = options.feature_angle;

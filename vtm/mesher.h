@@ -32,6 +32,10 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
 // options.vertices vertices filling the enclosed volume.
 double feature_scale(const SurfaceReport& report, const Options& options);
 
+// The vertex count at which feature_scale would be `scale` (its inverse),
+// rounded up to a thousand; 0 when scale is 0.
+size_t vertices_for_scale(const SurfaceReport& report, double scale);
+
 // Inside flags of every node of grid g (1 inside the domain), by exact ray
 // parity along the grid's x-lines (inside_line).
 std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree);

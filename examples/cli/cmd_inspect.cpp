@@ -83,6 +83,7 @@ struct Inspection {
   vtm::SurfaceReport report;
   size_t crease_edges = 0, crease_polylines = 0, corners = 0;
   size_t crease_candidates = 0, smooth_at_scale = 0, short_dropped = 0, crowded_dropped = 0;
+  size_t crowded_keep_vertices = 0;  // about the budget that would keep the crowded ones
   double feature_scale = 0;
   size_t lfs_samples = 0, lfs_poles = 0;
   int lfs_rounds = 0;
@@ -131,6 +132,7 @@ Inspection inspect(const InspectArgs& a) {
   r.smooth_at_scale = f.smooth_at_scale;
   r.short_dropped = f.short_dropped;
   r.crowded_dropped = f.crowded_dropped;
+  r.crowded_keep_vertices = vtm::vertices_for_scale(r.report, f.crowded_keep_scale);
   r.crease_edges = f.num_edges();
   r.crease_polylines = f.num_polylines();
   r.corners = f.corners.size();
@@ -220,8 +222,11 @@ void print_text(const Inspection& r) {
   line("crease edges", count(r.crease_edges) + " kept of " + count(r.crease_candidates) +
                            " sharp edges; dropped: " + count(r.smooth_at_scale) +
                            " not sharp at the scale, " + count(r.crowded_dropped) +
-                           " crowded (creases closer than the tets can follow), " +
-                           count(r.short_dropped) + " short and isolated");
+                           " crowded (closer to a longer crease than the tets can follow" +
+                           (r.crowded_dropped ? ": about " + count(r.crowded_keep_vertices) +
+                                                    " vertices would keep them"
+                                              : std::string()) +
+                           "), " + count(r.short_dropped) + " short and isolated");
   line("crease polylines", count(r.crease_polylines));
   line("corners", count(r.corners));
   line("lfs samples", count(r.lfs_samples) + " (" + std::to_string(r.lfs_rounds) + " round" +
@@ -324,6 +329,7 @@ void print_json(const Inspection& r) {
   key("crease_candidates", count(r.crease_candidates));
   key("creases_smooth_at_scale", count(r.smooth_at_scale));
   key("creases_crowded_dropped", count(r.crowded_dropped));
+  key("creases_crowded_keep_vertices", count(r.crowded_keep_vertices));
   key("creases_short_dropped", count(r.short_dropped));
   key("crease_polylines", count(r.crease_polylines));
   key("corners", count(r.corners));

@@ -112,6 +112,11 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
           " (%zu more sharp edges dropped: not sharp at the scale %.3g, or short and isolated)",
           info.crease_candidates - info.crease_edges, info.feature_scale);
     std::printf("\n");
+    if (info.crowded_creases)
+      std::printf(
+          "  crowded creases  %zu crease edges closer to a longer crease than the tets can follow, "
+          "merged into it (about %zu vertices would keep them)\n",
+          info.crowded_creases, info.crowded_keep_vertices);
     std::printf("  quadrature       %zu surface, %zu crease samples\n", info.surface_samples,
                 info.crease_samples);
     std::printf("  sizing grid      %d x %d x %d, lfs %.3g .. %.3g (median %.3g)\n", info.grid[0],
