@@ -47,11 +47,20 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/vtmConfigVersion.cmake
 install(FILES ${PROJECT_BINARY_DIR}/vtmConfig.cmake ${PROJECT_BINARY_DIR}/vtmConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vtm)
 
+# The pictures (SVG, PNG: histograms, cutaways, sizing slices) are no part
+# of the engine: the CLI and the tests link them.
+if(VTM_BUILD_EXAMPLES OR VTM_BUILD_TESTS)
+  file(GLOB VTM_PICTURES_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/pictures/*.cpp)
+  add_library(vtm_pictures STATIC ${VTM_PICTURES_SOURCES})
+  target_link_libraries(vtm_pictures PUBLIC vtm::vtm)
+  target_include_directories(vtm_pictures PRIVATE ${NANOFLANN_INCLUDE_DIR})
+endif()
+
 if(VTM_BUILD_EXAMPLES)
   file(GLOB VTM_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/cli/*.cpp)
   add_executable(vtm_cli ${VTM_CLI_SOURCES})
   set_target_properties(vtm_cli PROPERTIES OUTPUT_NAME vtm)
-  target_link_libraries(vtm_cli PRIVATE vtm::vtm)
+  target_link_libraries(vtm_cli PRIVATE vtm_pictures vtm::vtm)
   install(TARGETS vtm_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   add_executable(mesh_sphere examples/api/mesh_sphere.cpp)
   target_link_libraries(mesh_sphere PRIVATE vtm::vtm)
@@ -74,7 +83,7 @@ if(VTM_BUILD_TESTS)
   foreach(src ${VTM_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src} $<TARGET_OBJECTS:vtm_test_main>)
-    target_link_libraries(${name} PRIVATE vtm::vtm doctest::doctest ${VTM_PEER_LIBS})
+    target_link_libraries(${name} PRIVATE vtm_pictures vtm::vtm doctest::doctest ${VTM_PEER_LIBS})
     target_include_directories(${name} PRIVATE ${NANOFLANN_INCLUDE_DIR})
     add_test(NAME ${name} COMMAND ${name})
     if(VTM_BUILD_EXAMPLES)

@@ -25,11 +25,13 @@ VTM_LDLIBS   := -pthread
 PEER_LDLIBS  := -lgmpxx -lgmp -lmpfr
 
 ENGINE_SRC := vtm.cpp $(wildcard delaunay/*.cpp)
+PICTURES_SRC := $(wildcard examples/pictures/*.cpp)
 CLI_SRC    := $(wildcard examples/cli/*.cpp)
 TEST_SRC   := $(filter-out tests/test_main.cpp,$(wildcard tests/test_*.cpp))
 BENCH_SRC  := $(wildcard bench/bench_*.cpp)
 
 ENGINE_OBJ := $(ENGINE_SRC:%.cpp=$(BUILD)/obj/%.o)
+PICTURES_OBJ := $(PICTURES_SRC:%.cpp=$(BUILD)/obj/%.o)
 CLI_OBJ    := $(CLI_SRC:%.cpp=$(BUILD)/obj/%.o)
 TEST_BIN   := $(TEST_SRC:tests/%.cpp=$(BUILD)/tests/%)
 BENCH_BIN  := $(BENCH_SRC:bench/%.cpp=$(BUILD)/bench/%)
@@ -51,8 +53,16 @@ $(BUILD)/libvtm.a: $(ENGINE_OBJ)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(BUILD)/vtm: $(CLI_OBJ) $(BUILD)/libvtm.a
-	$(CXX) $(CXXFLAGS) $(LDFLAGS) $(CLI_OBJ) $(BUILD)/libvtm.a -o $@ $(VTM_LDLIBS)
+# The pictures (SVG, PNG: histograms, cutaways, sizing slices) are no part
+# of the engine: the CLI and the tests link them.
+$(BUILD)/libvtm_pictures.a: $(PICTURES_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(BUILD)/vtm: $(CLI_OBJ) $(BUILD)/libvtm_pictures.a $(BUILD)/libvtm.a
+	$(CXX) $(CXXFLAGS) $(LDFLAGS) $(CLI_OBJ) $(BUILD)/libvtm_pictures.a $(BUILD)/libvtm.a -o $@ \
+	  $(VTM_LDLIBS)
 
 $(BUILD)/examples/mesh_sphere: $(BUILD)/obj/examples/api/mesh_sphere.o $(BUILD)/libvtm.a
 	@mkdir -p $(@D)
@@ -62,7 +72,8 @@ $(BUILD)/obj/tests/test_main.o: tests/test_main.cpp
 	@mkdir -p $(@D)
 	$(COMPILE) -c $< -o $@
 
-$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/test_main.o $(BUILD)/libvtm.a
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/obj/tests/test_main.o \
+                  $(BUILD)/libvtm_pictures.a $(BUILD)/libvtm.a
 	@mkdir -p $(@D)
 	$(CXX) $(CXXFLAGS) $(LDFLAGS) $^ -o $@ $(VTM_LDLIBS) $(PEER_LDLIBS)
 

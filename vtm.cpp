@@ -1,43 +1,41 @@
 // vtm.cpp — the whole engine as one translation unit.
 //
-// The engine lives in small files under vtm/, one purpose each, included
-// here in the order of the paper's pipeline (§3). Including them keeps the
-// drop-in promise: compiling vtm.cpp and delaunay/*.cpp is the whole build.
-// The Delaunay kernel in delaunay/ is separate and usable alone.
+// The engine lives in small files under vtm/, one purpose each, in one
+// folder per stage (io, domain, sizing, optimise, report, util; each has a
+// README), included here in the order of the paper's pipeline (§3).
+// Including them keeps the drop-in promise: compiling vtm.cpp and
+// delaunay/*.cpp is the whole build. The Delaunay kernel in delaunay/ is
+// separate and usable alone; the pictures (examples/pictures/) are no part
+// of the engine.
 #include "vtm.h"
 
 // Files and shapes.
-#include "vtm/atomic_file.cpp"
-#include "vtm/shapes.cpp"
+#include "vtm/io/atomic_file.cpp"
+#include "vtm/domain/shapes.cpp"
 // §3.1 the input boundary: reading, validation and repair, queries.
-#include "vtm/surface_io.cpp"
-#include "vtm/aabb_tree.cpp"
-#include "vtm/surface_check.cpp"
-#include "vtm/inside.cpp"
+#include "vtm/io/surface_io.cpp"
+#include "vtm/domain/aabb_tree.cpp"
+#include "vtm/domain/surface_check.cpp"
+#include "vtm/domain/inside.cpp"
 // §3.2 setup: sharp features, quadrature samples, local feature size.
-#include "vtm/features.cpp"
-#include "vtm/quadrature.cpp"
-#include "vtm/lfs.cpp"
+#include "vtm/domain/features.cpp"
+#include "vtm/domain/quadrature.cpp"
+#include "vtm/domain/lfs.cpp"
 // §3.3 the sizing field; §3.4 the initial sampling.
-#include "vtm/sizing_field.cpp"
-#include "vtm/initial_sampling.cpp"
-// Pictures: SVG and PNG writers, the sizing-field cross-section.
-#include "vtm/svg.cpp"
-#include "vtm/png.cpp"
-#include "vtm/slice_picture.cpp"
+#include "vtm/sizing/sizing_field.cpp"
+#include "vtm/sizing/initial_sampling.cpp"
 // §3.5 the minimisation; §3.7 the extraction; improvement; the pipeline.
-#include "vtm/odt.cpp"
-#include "vtm/sliver.cpp"
-#include "vtm/extract.cpp"
-#include "vtm/improve.cpp"
-#include "vtm/volume_fit.cpp"
-#include "vtm/worst_tets.cpp"
+#include "vtm/optimise/odt.cpp"
+#include "vtm/optimise/sliver.cpp"
+#include "vtm/optimise/extract.cpp"
+#include "vtm/optimise/improve.cpp"
+#include "vtm/optimise/volume_fit.cpp"
+#include "vtm/optimise/worst_tets.cpp"
 #include "vtm/mesher.cpp"
 // Outputs: quality figures and mesh files.
-#include "vtm/quality.cpp"
-#include "vtm/mesh_pictures.cpp"
-#include "vtm/io_mesh.cpp"
-#include "vtm/io_read_mesh.cpp"
+#include "vtm/report/quality.cpp"
+#include "vtm/io/io_mesh.cpp"
+#include "vtm/io/io_read_mesh.cpp"
 
 namespace vtm {
 

@@ -107,9 +107,9 @@
 
 #include "bench/bench_util.h"
 #include "vtm.h"
-#include "vtm/atomic_file.h"
+#include "vtm/io/atomic_file.h"
 #include "vtm/mesher.h"
-#include "vtm/quality.h"
+#include "vtm/report/quality.h"
 
 namespace {
 

@@ -38,10 +38,10 @@
 #include <vector>
 
 #include "vtm.h"
-#include "vtm/initial_sampling.h"
-#include "vtm/inside.h"
+#include "vtm/sizing/initial_sampling.h"
+#include "vtm/domain/inside.h"
 #include "vtm/mesher.h"
-#include "vtm/sizing_field.h"
+#include "vtm/sizing/sizing_field.h"
 
 namespace {
 

@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "vtm.h"
-#include "vtm/quality.h"
+#include "vtm/report/quality.h"
 
 namespace bench {
 

@@ -43,7 +43,7 @@
 #include "bench/bench_util.h"
 #include "vtm.h"
 #include "vtm/mesher.h"
-#include "vtm/quality.h"
+#include "vtm/report/quality.h"
 
 namespace bench {
 

@@ -120,9 +120,9 @@
 #include "bench/bench_util.h"
 #include "bench/run_command.h"
 #include "vtm.h"
-#include "vtm/io_read_mesh.h"
-#include "vtm/quality.h"
-#include "vtm/surface_check.h"
+#include "vtm/io/io_read_mesh.h"
+#include "vtm/report/quality.h"
+#include "vtm/domain/surface_check.h"
 
 namespace {
 

@@ -15,7 +15,7 @@
 
 #include "delaunay/delaunay.h"
 #include "vtm.h"
-#include "vtm/quality.h"
+#include "vtm/report/quality.h"
 
 namespace vtm_test {
 

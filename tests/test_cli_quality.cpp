@@ -9,7 +9,7 @@
 #include "tests/cli_run.h"
 #include "tests/mesh_fixtures.h"
 #include "vtm.h"
-#include "vtm/quality.h"
+#include "vtm/report/quality.h"
 
 using vtm_test::run_vtm;
 

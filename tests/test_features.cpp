@@ -1,4 +1,4 @@
-// Sharp features (vtm/features.h): crease edges, polylines, corners.
+// Sharp features (vtm/domain/features.h): crease edges, polylines, corners.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -9,9 +9,9 @@
 
 #include "vtm.h"
 #include "mesh_fixtures.h"
-#include "vtm/features.h"
+#include "vtm/domain/features.h"
 #include "vtm/mesher.h"
-#include "vtm/surface_check.h"
+#include "vtm/domain/surface_check.h"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // Mesh files: write_mesh (vtm.h) in every format and read_mesh
-// (vtm/io_read_mesh.h).
+// (vtm/io/io_read_mesh.h).
 //
 //  - Every format written from a Delaunay mesh of random points (random
 //    53-bit coordinates) is read back by meshio (/usr/bin/python3) with the
@@ -33,8 +33,8 @@
 #include "tests/cli_run.h"
 #include "tests/mesh_fixtures.h"
 #include "vtm.h"
-#include "vtm/io_read_mesh.h"
-#include "vtm/quality.h"
+#include "vtm/io/io_read_mesh.h"
+#include "vtm/report/quality.h"
 
 using vtm_test::coordinate_mismatches;
 using vtm_test::element_set;

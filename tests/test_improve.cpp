@@ -1,4 +1,4 @@
-// Mesh improvement after the extraction (vtm/improve.h): edge removal on
+// Mesh improvement after the extraction (vtm/optimise/improve.h): edge removal on
 // hand-made configurations, and flips plus smoothing on a torus mesh.
 #include <doctest/doctest.h>
 
@@ -11,9 +11,9 @@
 
 #include "test_util.h"
 #include "vtm.h"
-#include "vtm/aabb_tree.h"
-#include "vtm/improve.h"
-#include "vtm/quality.h"
+#include "vtm/domain/aabb_tree.h"
+#include "vtm/optimise/improve.h"
+#include "vtm/report/quality.h"
 
 namespace {
 

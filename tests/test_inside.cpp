@@ -14,9 +14,9 @@
 
 #include "delaunay/predicates.h"
 #include "vtm.h"
-#include "vtm/aabb_tree.h"
-#include "vtm/inside.h"
-#include "vtm/surface_check.h"
+#include "vtm/domain/aabb_tree.h"
+#include "vtm/domain/inside.h"
+#include "vtm/domain/surface_check.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Local feature size (vtm/lfs.h): known values on spheres, tori, slabs and
+// Local feature size (vtm/domain/lfs.h): known values on spheres, tori, slabs and
 // boxes; positive and finite everywhere; deterministic; with the creases,
 // the feature size of a piecewise smooth surface.
 #include <doctest/doctest.h>
@@ -10,9 +10,9 @@
 
 #include "delaunay/delaunay.h"
 #include "vtm.h"
-#include "vtm/features.h"
-#include "vtm/lfs.h"
-#include "vtm/quality.h"
+#include "vtm/domain/features.h"
+#include "vtm/domain/lfs.h"
+#include "vtm/report/quality.h"
 
 namespace {
 

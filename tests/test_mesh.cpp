@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "vtm.h"
-#include "vtm/quality.h"
+#include "vtm/report/quality.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// The optimiser's phases (vtm/odt_state.h) on small hand-made
+// The optimiser's phases (vtm/optimise/odt_state.h) on small hand-made
 // configurations: Eq. 8 targets of known stars, CCVT centroids of known
 // samples, the sample owners' walks and slack, the capture threshold,
 // corner pinning, the boundary blend and the circumcenter guard.
@@ -12,8 +12,8 @@
 
 #include "delaunay/delaunay.h"
 #include "vtm.h"
-#include "vtm/aabb_tree.h"
-#include "vtm/odt_state.h"
+#include "vtm/domain/aabb_tree.h"
+#include "vtm/optimise/odt_state.h"
 
 using namespace vtm::odt_detail;
 using doctest::Approx;

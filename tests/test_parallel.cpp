@@ -1,4 +1,4 @@
-// The engine's parallel loop (vtm/parallel.h): every index exactly once,
+// The engine's parallel loop (vtm/util/parallel.h): every index exactly once,
 // chunks of at least the grain, errors carried back to the caller.
 #include <doctest/doctest.h>
 
@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "vtm/parallel.h"
+#include "vtm/util/parallel.h"
 
 TEST_CASE("parallel_for visits every index once, in chunks no smaller than the grain") {
   for (unsigned threads : {1u, 2u, 3u, 8u})

@@ -1,4 +1,4 @@
-// The SVG pictures of a tet mesh (vtm/mesh_pictures.h) and their CLI
+// The SVG pictures of a tet mesh (examples/pictures/mesh_pictures.h) and their CLI
 // options (--histogram, --cutaway, --compare, --cut-normal, --cut-offset,
 // --view on `vtm quality` and `vtm mesh`).
 //
@@ -28,9 +28,9 @@
 #include "delaunay/delaunay.h"
 #include "tests/cli_run.h"
 #include "vtm.h"
-#include "vtm/io_read_mesh.h"
-#include "vtm/mesh_pictures.h"
-#include "vtm/quality.h"
+#include "vtm/io/io_read_mesh.h"
+#include "examples/pictures/mesh_pictures.h"
+#include "vtm/report/quality.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Quadrature samples (vtm/quadrature.h): weights sum to the area and the
+// Quadrature samples (vtm/domain/quadrature.h): weights sum to the area and the
 // crease length, samples lie on their elements, determinism for a seed.
 #include <doctest/doctest.h>
 
@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "vtm.h"
-#include "vtm/features.h"
-#include "vtm/quadrature.h"
+#include "vtm/domain/features.h"
+#include "vtm/domain/quadrature.h"
 
 namespace {
 

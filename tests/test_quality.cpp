@@ -1,4 +1,4 @@
-// Tet shape measures, mesh validity and the quality report (vtm/quality.h).
+// Tet shape measures, mesh validity and the quality report (vtm/report/quality.h).
 //
 //  - tet_shape: the regular tetrahedron (radius ratio 1, every dihedral angle
 //    acos(1/3) = 70.528779...), a right corner, a sliver, a flat tet, and
@@ -24,7 +24,7 @@
 #include "tests/cli_run.h"
 #include "tests/mesh_fixtures.h"
 #include "vtm.h"
-#include "vtm/quality.h"
+#include "vtm/report/quality.h"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // The quality floor and the guarantees of issue "every closed surface
 // meshes well": peeling, flips, edge collapses and worst-tet smoothing on
 // hand-made meshes
-// (vtm/worst_tets.h), and the mesher on small synthetic surfaces that used
+// (vtm/optimise/worst_tets.h), and the mesher on small synthetic surfaces that used
 // to fail (a thin plate, separate boxes, a noisy sphere).
 #include <doctest/doctest.h>
 
@@ -12,9 +12,9 @@
 #include "mesh_fixtures.h"
 #include "test_util.h"
 #include "vtm.h"
-#include "vtm/aabb_tree.h"
-#include "vtm/quality.h"
-#include "vtm/worst_tets.h"
+#include "vtm/domain/aabb_tree.h"
+#include "vtm/report/quality.h"
+#include "vtm/optimise/worst_tets.h"
 
 namespace {
 

@@ -7,8 +7,8 @@
 #include <random>
 
 #include "vtm.h"
-#include "vtm/initial_sampling.h"
-#include "vtm/sizing_field.h"
+#include "vtm/sizing/initial_sampling.h"
+#include "vtm/sizing/sizing_field.h"
 
 using namespace vtm;
 

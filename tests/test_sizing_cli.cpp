@@ -14,9 +14,9 @@
 #include "cli_run.h"
 #include "vtm.h"
 #include "vtm/mesher.h"
-#include "vtm/png.h"
-#include "vtm/slice_picture.h"
-#include "vtm/svg.h"
+#include "examples/pictures/png.h"
+#include "examples/pictures/slice_picture.h"
+#include "examples/pictures/svg.h"
 
 using vtm_test::run_vtm;
 

@@ -19,7 +19,7 @@
 
 #include "vtm.h"
 #include "vtm/mesher.h"
-#include "vtm/sizing_field.h"
+#include "vtm/sizing/sizing_field.h"
 
 using namespace vtm;
 

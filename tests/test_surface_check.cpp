@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "vtm.h"
-#include "vtm/surface_check.h"
+#include "vtm/domain/surface_check.h"
 #include "test_util.h"
 
 namespace {

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "vtm.h"
-#include "vtm/surface_io.h"
+#include "vtm/io/surface_io.h"
 
 namespace {
 

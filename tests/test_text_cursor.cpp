@@ -1,4 +1,4 @@
-// The text cursor every reader uses (vtm/text_scan.h), on its own and
+// The text cursor every reader uses (vtm/io/text_scan.h), on its own and
 // through the readers: lines counted across comments, CRLF, blank lines and
 // OBJ continuations; the byte order mark; the line named at the end of the
 // text; numbers as strict as from_chars (plus a leading '+'); and the same
@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "vtm.h"
-#include "vtm/io_read_mesh.h"
-#include "vtm/surface_io.h"
-#include "vtm/text_scan.h"
+#include "vtm/io/io_read_mesh.h"
+#include "vtm/io/surface_io.h"
+#include "vtm/io/text_scan.h"
 
 namespace {
 

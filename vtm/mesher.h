@@ -3,11 +3,11 @@
 #pragma once
 
 #include "../vtm.h"
-#include "aabb_tree.h"
-#include "features.h"
-#include "lfs.h"
-#include "sizing_field.h"
-#include "surface_check.h"
+#include "domain/aabb_tree.h"
+#include "domain/features.h"
+#include "domain/lfs.h"
+#include "sizing/sizing_field.h"
+#include "domain/surface_check.h"
 
 namespace vtm {
 

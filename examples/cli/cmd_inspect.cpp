@@ -19,10 +19,10 @@
 #include <string>
 #include <vector>
 
-#include "../../vtm/features.h"
-#include "../../vtm/lfs.h"
+#include "../../vtm/domain/features.h"
+#include "../../vtm/domain/lfs.h"
 #include "../../vtm/mesher.h"
-#include "../../vtm/surface_check.h"
+#include "../../vtm/domain/surface_check.h"
 #include "cli.h"
 
 namespace vtm_cli {

@@ -7,8 +7,8 @@
 #include <cstring>
 #include <string>
 
-#include "../../vtm/atomic_file.h"
-#include "../../vtm/quality.h"
+#include "../../vtm/io/atomic_file.h"
+#include "../../vtm/report/quality.h"
 #include "cli.h"
 
 namespace vtm_cli {

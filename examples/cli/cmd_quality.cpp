@@ -10,8 +10,8 @@
 #include <cstdio>
 #include <string>
 
-#include "../../vtm/io_read_mesh.h"
-#include "../../vtm/quality.h"
+#include "../../vtm/io/io_read_mesh.h"
+#include "../../vtm/report/quality.h"
 #include "cli.h"
 
 namespace vtm_cli {

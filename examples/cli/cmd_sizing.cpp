@@ -9,7 +9,7 @@
 #include <string>
 
 #include "../../vtm/mesher.h"
-#include "../../vtm/slice_picture.h"
+#include "../pictures/slice_picture.h"
 #include "cli.h"
 
 namespace vtm_cli {

@@ -1,11 +1,11 @@
 // The picture options shared by `vtm mesh`, `vtm demo` and `vtm quality`:
 // --histogram FILE.svg, --cutaway FILE.svg and the cutaway's plane and view
-// (vtm/mesh_pictures.h draws them).
+// (examples/pictures/mesh_pictures.h draws them).
 #pragma once
 
 #include <string>
 
-#include "../../vtm/mesh_pictures.h"
+#include "../pictures/mesh_pictures.h"
 
 namespace vtm_cli {
 

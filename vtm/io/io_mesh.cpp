@@ -1,0 +1,392 @@
+// Compiled as part of vtm.cpp. Writers of tetrahedral meshes: Medit .mesh,
+// VTK legacy .vtk and XML .vtu, Gmsh .msh (4.1 or 2.2 ASCII), TetGen
+// .node/.ele/.face. Every file goes through AtomicFile; coordinates are
+// printed with %.17g so they read back bitwise equal.
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "../../vtm.h"
+#include "atomic_file.h"
+#include "../report/quality.h"
+#include "text_scan.h"
+
+namespace vtm {
+
+// A named namespace: vtm.cpp is one translation unit.
+namespace io_mesh_detail {
+
+// Refuses meshes the writers would index out of bounds with.
+void check_writable(const std::string& path, const TetMesh& m) {
+  auto fail = [&](const std::string& what) {
+    throw Error(Error::Code::BadInput, "cannot write " + path + ": " + what);
+  };
+  if (m.points.size() % 3 || m.tets.size() % 4 || m.triangles.size() % 3)
+    fail("array sizes are not multiples of 3 (points, triangles) or 4 (tets)");
+  if (!m.tet_refs.empty() && m.tet_refs.size() != m.num_tets())
+    fail("tet_refs has " + std::to_string(m.tet_refs.size()) + " entries for " +
+         std::to_string(m.num_tets()) + " tets");
+  if (!m.triangle_refs.empty() && m.triangle_refs.size() != m.triangles.size() / 3)
+    fail("triangle_refs has " + std::to_string(m.triangle_refs.size()) + " entries for " +
+         std::to_string(m.triangles.size() / 3) + " triangles");
+  const size_t nv = m.num_vertices();
+  for (size_t i = 0; i < m.points.size(); ++i)
+    if (!std::isfinite(m.points[i]))
+      fail("vertex " + std::to_string(i / 3) + " has a coordinate that is not a finite number");
+  for (size_t i = 0; i < m.tets.size(); ++i)
+    if (m.tets[i] >= nv)
+      fail("tet " + std::to_string(i / 4) + ": vertex index " + std::to_string(m.tets[i]) +
+           " out of range (" + std::to_string(nv) + " vertices)");
+  for (size_t i = 0; i < m.triangles.size(); ++i)
+    if (m.triangles[i] >= nv)
+      fail("triangle " + std::to_string(i / 3) + ": vertex index " +
+           std::to_string(m.triangles[i]) + " out of range (" + std::to_string(nv) + " vertices)");
+}
+
+inline int tet_ref(const TetMesh& m, size_t t) { return m.tet_refs.empty() ? 0 : m.tet_refs[t]; }
+inline int tri_ref(const TetMesh& m, size_t t) {
+  return m.triangle_refs.empty() ? 0 : m.triangle_refs[t];
+}
+
+// Medit .mesh, MeshVersionFormatted 2 (double precision), 1-based indices.
+void write_medit(FILE* f, const TetMesh& m) {
+  std::fprintf(f, "MeshVersionFormatted 2\nDimension 3\n\nVertices\n%zu\n", m.num_vertices());
+  for (size_t i = 0; i < m.num_vertices(); ++i)
+    std::fprintf(f, "%.17g %.17g %.17g 0\n", m.points[3 * i], m.points[3 * i + 1],
+                 m.points[3 * i + 2]);
+  const size_t nt = m.triangles.size() / 3;
+  if (nt > 0) {
+    std::fprintf(f, "\nTriangles\n%zu\n", nt);
+    for (size_t i = 0; i < nt; ++i)
+      std::fprintf(f, "%u %u %u %d\n", m.triangles[3 * i] + 1, m.triangles[3 * i + 1] + 1,
+                   m.triangles[3 * i + 2] + 1, tri_ref(m, i));
+  }
+  std::fprintf(f, "\nTetrahedra\n%zu\n", m.num_tets());
+  for (size_t i = 0; i < m.num_tets(); ++i)
+    std::fprintf(f, "%u %u %u %u %d\n", m.tets[4 * i] + 1, m.tets[4 * i + 1] + 1,
+                 m.tets[4 * i + 2] + 1, m.tets[4 * i + 3] + 1, tet_ref(m, i));
+  std::fprintf(f, "\nEnd\n");
+}
+
+// Per-tet cell data of the VTK files.
+struct CellQuality {
+  std::vector<double> radius_ratio, min_dihedral;
+};
+CellQuality cell_quality(const TetMesh& m) {
+  CellQuality q;
+  q.radius_ratio.resize(m.num_tets());
+  q.min_dihedral.resize(m.num_tets());
+  for (size_t t = 0; t < m.num_tets(); ++t) {
+    const double* p[4];
+    for (int k = 0; k < 4; ++k) p[k] = &m.points[3 * size_t(m.tets[4 * t + k])];
+    const TetShape s = tet_shape(p[0], p[1], p[2], p[3]);
+    q.radius_ratio[t] = s.radius_ratio;
+    q.min_dihedral[t] = s.min_dihedral;
+  }
+  return q;
+}
+
+// VTK legacy ASCII unstructured grid: tets only (cell type 10), 0-based,
+// cell data radius_ratio, min_dihedral (degrees) and region (tet_refs).
+void write_vtk(FILE* f, const TetMesh& m) {
+  const size_t nv = m.num_vertices(), nt = m.num_tets();
+  std::fprintf(
+      f, "# vtk DataFile Version 3.0\nvtm tetrahedral mesh\nASCII\nDATASET UNSTRUCTURED_GRID\n");
+  std::fprintf(f, "POINTS %zu double\n", nv);
+  for (size_t i = 0; i < nv; ++i)
+    std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1],
+                 m.points[3 * i + 2]);
+  std::fprintf(f, "CELLS %zu %zu\n", nt, 5 * nt);
+  for (size_t t = 0; t < nt; ++t)
+    std::fprintf(f, "4 %u %u %u %u\n", m.tets[4 * t], m.tets[4 * t + 1], m.tets[4 * t + 2],
+                 m.tets[4 * t + 3]);
+  std::fprintf(f, "CELL_TYPES %zu\n", nt);
+  for (size_t t = 0; t < nt; ++t) std::fputs("10\n", f);
+  const CellQuality q = cell_quality(m);
+  std::fprintf(f, "CELL_DATA %zu\nSCALARS radius_ratio double 1\nLOOKUP_TABLE default\n", nt);
+  for (double x : q.radius_ratio) std::fprintf(f, "%.17g\n", x);
+  std::fprintf(f, "SCALARS min_dihedral double 1\nLOOKUP_TABLE default\n");
+  for (double x : q.min_dihedral) std::fprintf(f, "%.17g\n", x);
+  std::fprintf(f, "SCALARS region int 1\nLOOKUP_TABLE default\n");
+  for (size_t t = 0; t < nt; ++t) std::fprintf(f, "%d\n", tet_ref(m, t));
+}
+
+// VTK XML unstructured grid (.vtu), ASCII data arrays, same content as .vtk.
+void write_vtu(FILE* f, const TetMesh& m) {
+  const size_t nv = m.num_vertices(), nt = m.num_tets();
+  std::fprintf(f,
+               "<?xml version=\"1.0\"?>\n"
+               "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+               "  <UnstructuredGrid>\n"
+               "    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n"
+               "      <Points>\n"
+               "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+               nv, nt);
+  for (size_t i = 0; i < nv; ++i)
+    std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1],
+                 m.points[3 * i + 2]);
+  std::fprintf(f,
+               "        </DataArray>\n      </Points>\n      <Cells>\n"
+               "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+  for (size_t t = 0; t < nt; ++t)
+    std::fprintf(f, "%u %u %u %u\n", m.tets[4 * t], m.tets[4 * t + 1], m.tets[4 * t + 2],
+                 m.tets[4 * t + 3]);
+  std::fprintf(f,
+               "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
+               "format=\"ascii\">\n");
+  for (size_t t = 0; t < nt; ++t) std::fprintf(f, "%zu\n", 4 * (t + 1));
+  std::fprintf(
+      f,
+      "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+  for (size_t t = 0; t < nt; ++t) std::fputs("10\n", f);
+  std::fprintf(f,
+               "        </DataArray>\n      </Cells>\n      <CellData Scalars=\"radius_ratio\">\n");
+  const CellQuality q = cell_quality(m);
+  std::fprintf(f, "        <DataArray type=\"Float64\" Name=\"radius_ratio\" format=\"ascii\">\n");
+  for (double x : q.radius_ratio) std::fprintf(f, "%.17g\n", x);
+  std::fprintf(f,
+               "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"min_dihedral\" "
+               "format=\"ascii\">\n");
+  for (double x : q.min_dihedral) std::fprintf(f, "%.17g\n", x);
+  std::fprintf(f,
+               "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"region\" "
+               "format=\"ascii\">\n");
+  for (size_t t = 0; t < nt; ++t) std::fprintf(f, "%d\n", tet_ref(m, t));
+  std::fprintf(
+      f,
+      "        </DataArray>\n      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
+}
+
+// Gmsh entities: one per distinct ref (sorted), tag = position + 1.
+struct Entities {
+  std::vector<int> refs;      // the distinct refs
+  std::vector<double> box;    // 6 per entity: min xyz, max xyz
+  std::vector<size_t> count;  // elements per entity
+  int tag_of(int ref) const {
+    return int(std::lower_bound(refs.begin(), refs.end(), ref) - refs.begin()) + 1;
+  }
+};
+
+// Entities of the elements (n vertices each, refs by ref(i)); when there
+// are no elements and `at_least_one`, a single entity (ref 0) boxing all
+// points.
+template <class Ref>
+Entities make_entities(const TetMesh& m, const std::vector<uint32_t>& elements, size_t n, Ref ref,
+                       bool at_least_one) {
+  Entities e;
+  const size_t ne = elements.size() / n;
+  for (size_t i = 0; i < ne; ++i) e.refs.push_back(ref(i));
+  std::sort(e.refs.begin(), e.refs.end());
+  e.refs.erase(std::unique(e.refs.begin(), e.refs.end()), e.refs.end());
+  const bool fallback = e.refs.empty() && at_least_one;
+  if (fallback) e.refs.push_back(0);
+  const double inf = std::numeric_limits<double>::infinity();
+  e.box.assign(6 * e.refs.size(), 0);
+  for (size_t k = 0; k < e.refs.size(); ++k)
+    for (int c = 0; c < 3; ++c) e.box[6 * k + c] = inf, e.box[6 * k + 3 + c] = -inf;
+  e.count.assign(e.refs.size(), 0);
+  auto grow = [&](size_t k, uint32_t v) {
+    for (int c = 0; c < 3; ++c) {
+      e.box[6 * k + c] = std::min(e.box[6 * k + c], m.points[3 * size_t(v) + c]);
+      e.box[6 * k + 3 + c] = std::max(e.box[6 * k + 3 + c], m.points[3 * size_t(v) + c]);
+    }
+  };
+  if (fallback) {
+    for (size_t v = 0; v < m.num_vertices(); ++v) grow(0, uint32_t(v));
+  } else {
+    for (size_t i = 0; i < ne; ++i) {
+      const size_t k = size_t(e.tag_of(ref(i)) - 1);
+      ++e.count[k];
+      for (size_t j = 0; j < n; ++j) grow(k, elements[n * i + j]);
+    }
+  }
+  for (double& x : e.box)
+    if (!std::isfinite(x)) x = 0;  // an entity without points
+  return e;
+}
+
+// Gmsh MSH 4.1 ASCII. Entities: a surface per distinct triangle ref, a
+// volume per distinct tet ref (at least one); a ref > 0 becomes the
+// entity's physical tag, refs <= 0 get none. All nodes are in one block on
+// volume 1, tags 1..n; elements are numbered 1.. in the order triangles
+// (type 2), then tets (type 4).
+void write_msh41(FILE* f, const TetMesh& m) {
+  const size_t nv = m.num_vertices(), nt = m.num_tets(), nf = m.triangles.size() / 3;
+  const Entities surf = make_entities(
+      m, m.triangles, 3, [&](size_t i) { return tri_ref(m, i); }, false);
+  const Entities vol = make_entities(
+      m, m.tets, 4, [&](size_t i) { return tet_ref(m, i); }, true);
+  std::fprintf(f, "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
+  std::fprintf(f, "$Entities\n0 0 %zu %zu\n", surf.refs.size(), vol.refs.size());
+  auto entity = [&](const Entities& e, size_t k) {
+    std::fprintf(f, "%zu %.17g %.17g %.17g %.17g %.17g %.17g", k + 1, e.box[6 * k],
+                 e.box[6 * k + 1], e.box[6 * k + 2], e.box[6 * k + 3], e.box[6 * k + 4],
+                 e.box[6 * k + 5]);
+    if (e.refs[k] > 0)
+      std::fprintf(f, " 1 %d", e.refs[k]);
+    else
+      std::fprintf(f, " 0");
+  };
+  for (size_t k = 0; k < surf.refs.size(); ++k) {
+    entity(surf, k);
+    std::fprintf(f, " 0\n");  // no bounding curves
+  }
+  for (size_t k = 0; k < vol.refs.size(); ++k) {
+    entity(vol, k);
+    // A single volume is bounded by all surfaces; with several, which
+    // surface bounds which volume is not known here.
+    if (vol.refs.size() == 1) {
+      std::fprintf(f, " %zu", surf.refs.size());
+      for (size_t s = 0; s < surf.refs.size(); ++s) std::fprintf(f, " %zu", s + 1);
+      std::fprintf(f, "\n");
+    } else {
+      std::fprintf(f, " 0\n");
+    }
+  }
+  std::fprintf(f, "$EndEntities\n");
+
+  std::fprintf(f, "$Nodes\n");
+  if (nv == 0) {
+    std::fprintf(f, "0 0 0 0\n");
+  } else {
+    std::fprintf(f, "1 %zu 1 %zu\n3 1 0 %zu\n", nv, nv, nv);
+    for (size_t i = 0; i < nv; ++i) std::fprintf(f, "%zu\n", i + 1);
+    for (size_t i = 0; i < nv; ++i)
+      std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1],
+                   m.points[3 * i + 2]);
+  }
+  std::fprintf(f, "$EndNodes\n");
+
+  // Elements grouped by entity; tags in file order.
+  size_t blocks = 0;
+  for (size_t c : surf.count) blocks += c > 0;
+  for (size_t c : vol.count) blocks += c > 0;
+  const size_t total = nf + nt;
+  std::fprintf(f, "$Elements\n%zu %zu %d %zu\n", blocks, total, total ? 1 : 0, total);
+  size_t tag = 1;
+  for (size_t k = 0; k < surf.refs.size(); ++k) {
+    if (surf.count[k] == 0) continue;
+    std::fprintf(f, "2 %zu 2 %zu\n", k + 1, surf.count[k]);
+    for (size_t i = 0; i < nf; ++i)
+      if (tri_ref(m, i) == surf.refs[k])
+        std::fprintf(f, "%zu %u %u %u\n", tag++, m.triangles[3 * i] + 1, m.triangles[3 * i + 1] + 1,
+                     m.triangles[3 * i + 2] + 1);
+  }
+  for (size_t k = 0; k < vol.refs.size(); ++k) {
+    if (vol.count[k] == 0) continue;
+    std::fprintf(f, "3 %zu 4 %zu\n", k + 1, vol.count[k]);
+    for (size_t i = 0; i < nt; ++i)
+      if (tet_ref(m, i) == vol.refs[k])
+        std::fprintf(f, "%zu %u %u %u %u\n", tag++, m.tets[4 * i] + 1, m.tets[4 * i + 1] + 1,
+                     m.tets[4 * i + 2] + 1, m.tets[4 * i + 3] + 1);
+  }
+  std::fprintf(f, "$EndElements\n");
+}
+
+// Gmsh MSH 2.2 ASCII: nodes 1..n, elements 1.. (triangles, then tets) with
+// two tags: the physical tag (the ref; 0 means none) and the elementary
+// entity (numbered per distinct ref, as in 4.1).
+void write_msh22(FILE* f, const TetMesh& m) {
+  const size_t nv = m.num_vertices(), nt = m.num_tets(), nf = m.triangles.size() / 3;
+  const Entities surf = make_entities(
+      m, m.triangles, 3, [&](size_t i) { return tri_ref(m, i); }, false);
+  const Entities vol = make_entities(
+      m, m.tets, 4, [&](size_t i) { return tet_ref(m, i); }, true);
+  std::fprintf(f, "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n%zu\n", nv);
+  for (size_t i = 0; i < nv; ++i)
+    std::fprintf(f, "%zu %.17g %.17g %.17g\n", i + 1, m.points[3 * i], m.points[3 * i + 1],
+                 m.points[3 * i + 2]);
+  std::fprintf(f, "$EndNodes\n$Elements\n%zu\n", nf + nt);
+  size_t tag = 1;
+  for (size_t i = 0; i < nf; ++i) {
+    const int r = tri_ref(m, i);
+    std::fprintf(f, "%zu 2 2 %d %d %u %u %u\n", tag++, r, surf.tag_of(r), m.triangles[3 * i] + 1,
+                 m.triangles[3 * i + 1] + 1, m.triangles[3 * i + 2] + 1);
+  }
+  for (size_t i = 0; i < nt; ++i) {
+    const int r = tet_ref(m, i);
+    std::fprintf(f, "%zu 4 2 %d %d %u %u %u %u\n", tag++, r, vol.tag_of(r), m.tets[4 * i] + 1,
+                 m.tets[4 * i + 1] + 1, m.tets[4 * i + 2] + 1, m.tets[4 * i + 3] + 1);
+  }
+  std::fprintf(f, "$EndElements\n");
+}
+
+// TetGen: base.node (1-based, no attributes or markers), base.ele (with a
+// region attribute when tet_refs is given), base.face (mesh.triangles with
+// their refs as boundary markers). All three are written completely (as
+// temporaries, flushed and checked) before any is renamed into place, so a
+// failed write leaves the old set as it was.
+void write_tetgen(const std::string& base, const TetMesh& m) {
+  const std::string names[3] = {base + ".node", base + ".ele", base + ".face"};
+  AtomicFile node(names[0]), ele(names[1]), face(names[2]);
+  const size_t nv = m.num_vertices(), nt = m.num_tets(), nf = m.triangles.size() / 3;
+  std::fprintf(node.stream(), "# vtm tetrahedral mesh\n%zu 3 0 0\n", nv);
+  for (size_t i = 0; i < nv; ++i)
+    std::fprintf(node.stream(), "%zu %.17g %.17g %.17g\n", i + 1, m.points[3 * i],
+                 m.points[3 * i + 1], m.points[3 * i + 2]);
+  const bool regions = !m.tet_refs.empty();
+  std::fprintf(ele.stream(), "# vtm tetrahedral mesh\n%zu 4 %d\n", nt, regions ? 1 : 0);
+  for (size_t t = 0; t < nt; ++t) {
+    std::fprintf(ele.stream(), "%zu %u %u %u %u", t + 1, m.tets[4 * t] + 1, m.tets[4 * t + 1] + 1,
+                 m.tets[4 * t + 2] + 1, m.tets[4 * t + 3] + 1);
+    if (regions) std::fprintf(ele.stream(), " %d", m.tet_refs[t]);
+    std::fputc('\n', ele.stream());
+  }
+  std::fprintf(face.stream(), "# vtm tetrahedral mesh\n%zu 1\n", nf);
+  for (size_t i = 0; i < nf; ++i)
+    std::fprintf(face.stream(), "%zu %u %u %u %d\n", i + 1, m.triangles[3 * i] + 1,
+                 m.triangles[3 * i + 1] + 1, m.triangles[3 * i + 2] + 1, tri_ref(m, i));
+  const AtomicFile* files[3] = {&node, &ele, &face};
+  for (int i = 0; i < 3; ++i)
+    if (std::fflush(files[i]->stream()) != 0 || std::ferror(files[i]->stream()))
+      throw Error(Error::Code::CannotCreate,
+                  "cannot write " + names[i] + ": " + std::strerror(errno));
+  node.commit();
+  ele.commit();
+  face.commit();
+}
+
+}  // namespace io_mesh_detail
+
+void check_mesh_path(const std::string& path) {
+  const std::string ext = text_scan::lower_extension(path);
+  if (ext != ".mesh" && ext != ".vtk" && ext != ".vtu" && ext != ".msh" && ext != ".ele")
+    throw Error(Error::Code::Usage,
+                "unknown output format for " + path +
+                    " (known: .mesh, .vtk, .vtu, .msh, .ele for TetGen .node/.ele/.face)");
+}
+
+void write_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions& options) {
+  using namespace io_mesh_detail;
+  check_mesh_path(path);
+  const std::string ext = text_scan::lower_extension(path);
+  using Writer = void (*)(FILE*, const TetMesh&);
+  Writer writer = nullptr;
+  if (ext == ".mesh")
+    writer = write_medit;
+  else if (ext == ".vtk")
+    writer = write_vtk;
+  else if (ext == ".vtu")
+    writer = write_vtu;
+  else if (ext == ".msh")
+    writer = options.msh22 ? write_msh22 : write_msh41;
+  check_writable(path, mesh);
+  if (!writer) {
+    write_tetgen(path.substr(0, path.size() - ext.size()), mesh);
+    return;
+  }
+  AtomicFile out(path);
+  writer(out.stream(), mesh);
+  out.commit();
+}
+
+void write_mesh(const std::string& path, const TetMesh& mesh) {
+  write_mesh(path, mesh, WriteOptions());
+}
+
+}  // namespace vtm

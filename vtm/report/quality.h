@@ -1,0 +1,71 @@
+// Mesh quality and validity: the shape of single tetrahedra (radius ratio,
+// dihedral angles, volume), the validity of a whole TetMesh (orientation,
+// facet sharing, a closed 2-manifold boundary), and a report of both with
+// histograms and, given the input surface, the distance between the mesh
+// boundary and that surface. Printed as aligned text or as one JSON object.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "../../vtm.h"
+
+namespace vtm {
+
+// ---- one tetrahedron -----------------------------------------------------
+// Points are 3 doubles each. Computed in floating point (not exact).
+
+// Signed volume: positive for a right-handed (positively oriented) tet.
+double tet_volume(const double* a, const double* b, const double* c, const double* d);
+
+// Radius ratio 3 * inradius / circumradius, in [0, 1]: 1 for the regular
+// tetrahedron, 0 for a flat one. Independent of the orientation.
+double tet_radius_ratio(const double* a, const double* b, const double* c, const double* d);
+
+// The six interior dihedral angles in degrees, at the edges in the order
+// ab, ac, ad, bc, bd, cd. Independent of the orientation; a flat tet has
+// angles of 0 and 180 degrees.
+void tet_dihedral_angles(const double* a, const double* b, const double* c, const double* d,
+                         double degrees[6]);
+
+struct TetShape {
+  double volume = 0;        // signed, as tet_volume
+  double radius_ratio = 0;  // as tet_radius_ratio
+  double dihedral[6] = {};  // as tet_dihedral_angles
+  double min_dihedral = 0, max_dihedral = 0;
+};
+TetShape tet_shape(const double* a, const double* b, const double* c, const double* d);
+
+// ---- a whole mesh --------------------------------------------------------
+
+// The boundary of the tets: the facets that belong to exactly one tet,
+// oriented counterclockwise seen from outside that tet (3 indices each), in
+// the order of their tets. Requires valid vertex indices (see check_mesh).
+std::vector<uint32_t> boundary_triangles(const TetMesh& mesh);
+
+// check_mesh (the validity of a mesh) is declared in vtm.h.
+
+// The connected pieces of a mesh: tets are connected when they share a
+// facet. Requires valid vertex indices (see check_mesh).
+size_t connected_pieces(const TetMesh& mesh);
+
+// QualityReport, QualityOptions and quality_report are declared in vtm.h.
+
+// The report as aligned text (title, counts, statistics, histograms as bar
+// rows "[0.70, 0.75)   1234  ####", surface distance, validity, times).
+void print_quality_report(FILE* out, const QualityReport& report);
+
+// The report as one JSON object (ending with a newline): "vertices",
+// "tets", "boundary_triangles", "volume", "radius_ratio": {"min", "mean",
+// "histogram"}, "slivers", "dihedral": {"min", "max", "histogram"},
+// "inverted", "valid", "problems", then "notes": [...] when there are any,
+// "surface_distance": {"mean_percent", "max_percent"} when computed and
+// "time": {...} when any phase was added.
+// Doubles are printed with 17 significant digits.
+std::string quality_report_json(const QualityReport& report);
+
+}  // namespace vtm
