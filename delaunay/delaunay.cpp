@@ -72,6 +72,12 @@ bool collinear(const double* a, const double* b, const double* c) {
          orient2d(axz, bxz, cxz) == 0;
 }
 
+// Grows a scratch buffer to at least need elements, at least doubling it.
+template <class Buffer>
+void grow(Buffer& buffer, size_t need) {
+  if (buffer.size() < need) buffer.resize(std::max(need, 2 * buffer.size()));
+}
+
 uint64_t xorshift(uint64_t& s) {
   s ^= s << 13;
   s ^= s >> 7;
@@ -451,55 +457,76 @@ uint32_t Delaunay::insert(const double p[3]) {
 }
 
 // Inserts vertex v (its point already in verts_). Returns false when v
-// duplicates a vertex, which is then recorded in dup_.
+// duplicates a vertex, which is then recorded in dup_. The steps: locate
+// v, find the cavity of the tets in conflict with it and its boundary,
+// choose slots for the new tets, and make them, glued to the outside and to
+// each other.
 bool Delaunay::insert_vertex(uint32_t v) {
   const uint32_t t0 = locate(v, last_tet_);
-  if (!(mark_[t0] & kGhostFlag)) {
-    const uint32_t* tv = &tets_[8 * size_t(t0)];
-    for (int s = 0; s < 4; ++s)
-      if (same_point(at(tv[s]), at(v))) {
-        uint32_t kept = tv[s];
-        if (ids_[v] < ids_[kept]) {
-          // Keep the smaller input index, whatever the insertion order: v
-          // takes the place of its twin in the twin's tets.
-          ring(kept, ring_);
-          for (uint32_t t : ring_)
-            for (int k = 0; k < 4; ++k)
-              if (tets_[8 * size_t(t) + k] == kept) tets_[8 * size_t(t) + k] = v;
-          verts_[v].tet = verts_[kept].tet;
-          verts_[kept].tet = kNone;
-          std::swap(v, kept);
-        }
-        dup_[ids_[v]] = ids_[kept];
-        ++num_duplicates_;
-        return false;
-      }
-  }
+  if (!(mark_[t0] & kGhostFlag) && merge_duplicate(v, t0)) return false;
+  const Cavity cavity = find_cavity(v, t0);
+  const uint32_t* const made = slots_for_new_tets(cavity);
+  release_cavity_vertices(cavity.vertices, made);
+  const size_t finite_made = make_new_tets(v, made, cavity);
+  num_finite_ = num_finite_ + finite_made - (cavity.tets - cavity.ghosts);
+  return true;
+}
 
-  // The cavity: breadth-first search from t0 over tets in conflict, marked
-  // kInCavity; neighbours found not in conflict are marked kOutside (so that
-  // a second cavity facet against them needs no second test). Each facet of
-  // a cavity tet whose other side is not in conflict is a boundary facet; it
-  // is recorded right away as the new tet it will carry: the cavity tet's
-  // vertices with v in place of the vertex opposite the facet, permuted
-  // evenly so that v is in slot 3 and the facet opposite v (slot 3) faces
-  // the outside tet, whose facet reference is kept too.
+// When v has the point of a vertex of the finite tet t0 (where it was
+// located), records v as a duplicate and returns true.
+bool Delaunay::merge_duplicate(uint32_t v, uint32_t t0) {
+  const uint32_t* tv = &tets_[8 * size_t(t0)];
+  for (int s = 0; s < 4; ++s)
+    if (same_point(at(tv[s]), at(v))) {
+      uint32_t kept = tv[s];
+      if (ids_[v] < ids_[kept]) {
+        // Keep the smaller input index, whatever the insertion order: v
+        // takes the place of its twin in the twin's tets.
+        ring(kept, ring_);
+        for (uint32_t t : ring_)
+          for (int k = 0; k < 4; ++k)
+            if (tets_[8 * size_t(t) + k] == kept) tets_[8 * size_t(t) + k] = v;
+        verts_[v].tet = verts_[kept].tet;
+        verts_[kept].tet = kNone;
+        std::swap(v, kept);
+      }
+      dup_[ids_[v]] = ids_[kept];
+      ++num_duplicates_;
+      return true;
+    }
+  return false;
+}
+
+// Room in the scratch buffers of the cavity search for the given counts of
+// cavity tets, boundary facets and local vertices.
+void Delaunay::reserve_cavity(size_t tets, size_t facets, size_t vertices) {
+  grow(cavity_, tets);
+  grow(boundary_, facets);
+  grow(local_verts_, vertices);
+  grow(first_facet_, vertices);
+}
+
+// The cavity of v: breadth-first search from t0 over tets in conflict,
+// marked kInCavity, into cavity_; neighbours found not in conflict are
+// marked kOutside (so that a second cavity facet against them needs no
+// second test). Each facet of a cavity tet whose other side is not in
+// conflict is a boundary facet; it is recorded right away, in boundary_, as
+// the new tet it will carry: the cavity tet's vertices with v in place of
+// the vertex opposite the facet, permuted evenly so that v is in slot 3 and
+// the facet opposite v (slot 3) faces the outside tet, whose facet
+// reference is kept too. The boundary's vertices get local numbers, listed
+// in local_verts_ with their first facet in first_facet_.
+Delaunay::Cavity Delaunay::find_cavity(uint32_t v, uint32_t t0) {
   // The even permutations taking slot f to slot 3: swap(f, 3) then swap
   // two of the remaining slots. New slot j takes old slot kToBack[f][j].
   static constexpr int kToBack[4][3] = {{3, 2, 1}, {2, 3, 0}, {1, 0, 3}, {0, 1, 2}};
   const double* const p = at(v);
-  uint32_t* T = tets_.data();
-  uint8_t* mark = mark_.data();
+  const uint32_t* const T = tets_.data();
+  uint8_t* const mark = mark_.data();
   // The buffers are used through raw pointers and counts, grown (rarely)
   // before each cavity tet is processed, which adds at most 4 cavity tets,
   // 4 boundary facets and 12 local vertices.
-  auto ensure = [](auto& buffer, size_t need) {
-    if (buffer.size() < need) buffer.resize(std::max(need, 2 * buffer.size()));
-  };
-  ensure(cavity_, 64);
-  ensure(boundary_, 64);
-  ensure(local_verts_, 64);
-  ensure(first_facet_, 64);
+  reserve_cavity(64, 64, 64);
   uint32_t* cav = cavity_.data();
   Facet* bnd = boundary_.data();
   uint32_t* loc = local_verts_.data();
@@ -509,22 +536,13 @@ bool Delaunay::insert_vertex(uint32_t v) {
   mark[t0] |= kInCavity;
   size_t cav_cap = cavity_.size(), bnd_cap = boundary_.size(), loc_cap = local_verts_.size();
   for (size_t i = 0; i < nc; ++i) {
-    if (cav_cap < nc + 4) {
-      ensure(cavity_, nc + 4);
+    if (cav_cap < nc + 4 || bnd_cap < nb + 4 || loc_cap < m + 12) {
+      reserve_cavity(nc + 4, nb + 4, m + 12);
       cav = cavity_.data();
-      cav_cap = cavity_.size();
-    }
-    if (bnd_cap < nb + 4) {
-      ensure(boundary_, nb + 4);
       bnd = boundary_.data();
-      bnd_cap = boundary_.size();
-    }
-    if (loc_cap < m + 12) {
-      ensure(local_verts_, m + 12);
-      ensure(first_facet_, m + 12);
       loc = local_verts_.data();
       first_of = first_facet_.data();
-      loc_cap = local_verts_.size();
+      cav_cap = cavity_.size(), bnd_cap = boundary_.size(), loc_cap = local_verts_.size();
     }
     const uint32_t t = cav[i];
     const uint32_t* tv = T + 8 * size_t(t);
@@ -559,8 +577,8 @@ bool Delaunay::insert_vertex(uint32_t v) {
       nc += joins;
       if (!boundary) continue;
       // A boundary facet. Its vertices get local numbers, in order of
-      // first appearance, for pairing the new tets below (branch-free: a
-      // vertex is new about one time in six).
+      // first appearance, for pairing the new tets (branch-free: a vertex
+      // is new about one time in six).
       const int* perm = kToBack[f];
       Facet& F = bnd[nb];
       F.out = r;
@@ -580,14 +598,18 @@ bool Delaunay::insert_vertex(uint32_t v) {
       ++nb;
     }
   }
+  size_t ghosts = 0;
+  for (size_t i = 0; i < nc; ++i) ghosts += (mark[cav[i]] & kGhostFlag) != 0;
+  return Cavity{nc, ghosts, nb, m};
+}
 
-  size_t ghosts_deleted = 0;
-  for (size_t i = 0; i < nc; ++i) ghosts_deleted += (mark[cav[i]] & kGhostFlag) != 0;
-
-  // Slots for the new tets: the cavity's own first (the nearest in memory),
-  // then free ones, then new ones at the end. Left-over cavity slots are
-  // freed.
-  if (created_.size() < nb) created_.resize(std::max(nb, 2 * created_.size()));
+// Slots for the new tets, one per boundary facet, into created_: the
+// cavity's own first (the nearest in memory), then free ones, then new ones
+// at the end. Left-over cavity slots are freed.
+uint32_t* Delaunay::slots_for_new_tets(const Cavity& cavity) {
+  const size_t nc = cavity.tets, nb = cavity.facets;
+  const uint32_t* const cav = cavity_.data();
+  grow(created_, nb);
   uint32_t* const made = created_.data();
   size_t k = 0;
   for (; k < nb && k < nc; ++k) made[k] = cav[k];
@@ -599,35 +621,46 @@ bool Delaunay::insert_vertex(uint32_t v) {
     const size_t first = mark_.size();
     tets_.resize(tets_.size() + 8 * (nb - k));
     mark_.resize(first + (nb - k));
-    T = tets_.data();
-    mark = mark_.data();
     for (size_t s = first; k < nb; ++k, ++s) made[k] = uint32_t(s);
   }
   for (size_t i = nb; i < nc; ++i) {
     const uint32_t t = cav[i];
-    T[8 * size_t(t)] = kFreeMark;
-    mark[t] = 0;
+    tets_[8 * size_t(t)] = kFreeMark;
+    mark_[t] = 0;
     free_.push_back(t);
   }
+  return made;
+}
 
-  // Each cavity boundary vertex now points at a new tet (its old tets may
-  // be gone), and gives up its local number.
+// Each of the m cavity boundary vertices now points at a new tet (its old
+// tets may be gone), and gives up its local number.
+void Delaunay::release_cavity_vertices(size_t m, const uint32_t* made) {
+  const uint32_t* const loc = local_verts_.data();
+  const uint32_t* const first_of = first_facet_.data();
   for (size_t j = 0; j < m; ++j) {
     const uint32_t x = loc[j];
     local_id(x) = kNone;
     if (x != kInfinite) verts_[x].tet = made[first_of[j]];
   }
+}
 
-  // Create the tets. Facet g < 3 of a new tet holds v and the edge of its
-  // two other boundary vertices; the cavity boundary is a closed surface, so
-  // exactly one other new tet has a facet on that edge. Both facet
-  // references are XORed into the table entry of the edge (by local vertex
-  // numbers, row stride 2^shift >= m; the table is all zero between
-  // insertions), which then yields either one from the other. No branch:
-  // which of the two comes first is a coin flip to a branch predictor.
-  // A cavity with very many vertices (a point seeing much of a large hull,
-  // or the centre of many cospherical points) would need a huge table; it
-  // is paired by sorting instead (pair_by_sorting).
+// Makes the new tets made[i], one per boundary facet: v on the facet, glued
+// to the outside tet across it and to each other. Returns how many are
+// finite. Facet g < 3 of a new tet holds v and the edge of its two other
+// boundary vertices; the cavity boundary is a closed surface, so exactly
+// one other new tet has a facet on that edge. Both facet references are
+// XORed into the table entry of the edge (by local vertex numbers, row
+// stride 2^shift >= m; the table is all zero between insertions), which
+// then yields either one from the other. No branch: which of the two comes
+// first is a coin flip to a branch predictor. A cavity with very many
+// vertices (a point seeing much of a large hull, or the centre of many
+// cospherical points) would need a huge table; it is paired by sorting
+// instead (pair_by_sorting).
+size_t Delaunay::make_new_tets(uint32_t v, const uint32_t* made, const Cavity& cavity) {
+  const size_t nb = cavity.facets, m = cavity.vertices;
+  uint32_t* const T = tets_.data();
+  uint8_t* const mark = mark_.data();
+  Facet* const bnd = boundary_.data();
   const bool use_table = m <= kTableMaxVertices;
   int shift = 0;
   while (use_table && (size_t(1) << shift) < m) ++shift;
@@ -681,8 +714,7 @@ bool Delaunay::insert_vertex(uint32_t v) {
   }
   last_tet_ = last;
   verts_[v].tet = last;
-  num_finite_ = num_finite_ + finite_made - (nc - ghosts_deleted);
-  return true;
+  return finite_made;
 }
 
 // Glues facets 0, 1, 2 of the nb new tets made[i] (vertices bnd[i].v, the

@@ -192,6 +192,18 @@ class Delaunay {
   void ring(uint32_t u, std::vector<uint32_t>& out) const;
   uint32_t locate(uint32_t u, uint32_t start);
   bool insert_vertex(uint32_t u);
+  // The steps of insert_vertex (delaunay.cpp says what each does).
+  struct Cavity {
+    size_t tets, ghosts;  // in cavity_, and how many of them are ghosts
+    size_t facets;        // boundary facets, in boundary_
+    size_t vertices;      // boundary vertices, in local_verts_
+  };
+  bool merge_duplicate(uint32_t u, uint32_t t0);
+  void reserve_cavity(size_t tets, size_t facets, size_t vertices);
+  Cavity find_cavity(uint32_t u, uint32_t t0);
+  uint32_t* slots_for_new_tets(const Cavity& cavity);
+  void release_cavity_vertices(size_t m, const uint32_t* made);
+  size_t make_new_tets(uint32_t u, const uint32_t* made, const Cavity& cavity);
   bool in_conflict(uint32_t t, uint32_t u) const;
   bool finite_conflict(const uint32_t* tv, uint32_t u, const double* p) const;
   bool ghost_conflict(uint32_t t, uint32_t u) const;

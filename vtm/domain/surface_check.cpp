@@ -169,36 +169,66 @@ std::string SurfaceReport::summary() const {
   return out;
 }
 
-SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
-  using namespace surface_check_detail;
-  auto bad = [](const std::string& what) { return Error(Error::Code::BadInput, what); };
+namespace surface_check_detail {
 
-  // 1. Well-formed arrays.
+Error bad_input(const std::string& what) { return Error(Error::Code::BadInput, what); }
+
+// Refuses malformed arrays, vertex indices out of range and
+// non-finite coordinates.
+void refuse_malformed(const Surface& s) {
   if (s.points.size() % 3 != 0)
-    throw bad(format("surface: %zu point coordinates, not a multiple of 3", s.points.size()));
+    throw bad_input(format("surface: %zu point coordinates, not a multiple of 3", s.points.size()));
   if (s.triangles.size() % 3 != 0)
-    throw bad(format("surface: %zu triangle indices, not a multiple of 3", s.triangles.size()));
+    throw bad_input(
+        format("surface: %zu triangle indices, not a multiple of 3", s.triangles.size()));
   const size_t nv_in = s.num_vertices(), nt = s.num_triangles();
   if (nt >= (size_t(1) << 28))
-    throw bad(format("surface: %zu triangles, at most 2^28 supported", nt));
+    throw bad_input(format("surface: %zu triangles, at most 2^28 supported", nt));
   for (size_t t = 0; t < nt; ++t)
     for (int k = 0; k < 3; ++k)
       if (s.triangles[3 * t + k] >= nv_in)
-        throw bad(format("triangle %zu refers to vertex %u; the surface has %zu vertices", t,
-                         s.triangles[3 * t + k], nv_in));
+        throw bad_input(format("triangle %zu refers to vertex %u; the surface has %zu vertices", t,
+                               s.triangles[3 * t + k], nv_in));
   for (size_t v = 0; v < nv_in; ++v)
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(s.points[3 * v + k]))
-        throw bad(format("vertex %zu has a non-finite coordinate (%g, %g, %g)", v, s.points[3 * v],
-                         s.points[3 * v + 1], s.points[3 * v + 2]));
-  auto tri_name = [&](size_t t) {  // in the caller's numbering
-    return format("triangle %zu (vertices %u, %u, %u)", t, s.triangles[3 * t],
-                  s.triangles[3 * t + 1], s.triangles[3 * t + 2]);
-  };
+        throw bad_input(format("vertex %zu has a non-finite coordinate (%g, %g, %g)", v,
+                               s.points[3 * v], s.points[3 * v + 1], s.points[3 * v + 2]));
+}
 
-  SurfaceReport rep;
+// The surface as the steps after the weld see it, and what they find.
+struct CheckState {
+  explicit CheckState(const Surface& s) : input(s) {}
+  const Surface& input;        // the caller's, for the messages
+  std::vector<double> pts;     // the welded, used vertices
+  std::vector<uint32_t> tri;   // the triangles on them
+  std::vector<uint32_t> orig;  // vertex of pts -> input vertex
+  // Half-edge h = 3t + k runs from tri[h] to tri[3t + (k+1)%3]; opp[h] is
+  // the other half-edge on its edge.
+  std::vector<uint32_t> opp;
+  size_t num_edges = 0;
+  // Per triangle: its shell, and whether it must flip to agree with the
+  // shell's first triangle (shell_first, per shell).
+  std::vector<uint8_t> flip;
+  std::vector<uint32_t> shell, shell_first;
+  std::vector<int> depth;  // per shell: how many shells contain it
+  AabbTree tree;
 
-  // 2. Weld exact duplicates (each to its first copy), drop unused vertices.
+  size_t num_vertices() const { return orig.size(); }
+  size_t num_triangles() const { return tri.size() / 3; }
+  size_t num_shells() const { return shell_first.size(); }
+  const double* point(uint32_t v) const { return &pts[3 * size_t(v)]; }
+  uint32_t head(size_t h) const { return tri[h - h % 3 + (h % 3 + 1) % 3]; }
+  std::string tri_name(size_t t) const {  // in the caller's numbering
+    return format("triangle %zu (vertices %u, %u, %u)", t, input.triangles[3 * t],
+                  input.triangles[3 * t + 1], input.triangles[3 * t + 2]);
+  }
+};
+
+// Welds exact duplicates (each to its first copy) and drops unused
+// vertices, from s into st; says so in repairs.
+void weld(const Surface& s, CheckState& st, std::vector<std::string>& repairs) {
+  const size_t nv_in = s.num_vertices(), nt = s.num_triangles();
   std::vector<uint32_t> order(nv_in), first(nv_in);
   std::iota(order.begin(), order.end(), 0u);
   const double* P = s.points.data();
@@ -218,7 +248,7 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
       first[v] = v;
     }
   }
-  std::vector<uint32_t> new_id(nv_in, AabbTree::kNone), orig;  // orig: new -> input vertex
+  std::vector<uint32_t> new_id(nv_in, AabbTree::kNone);
   std::vector<uint8_t> used(nv_in, 0);
   for (uint32_t v : s.triangles) used[first[v]] = 1;
   size_t dropped = 0;
@@ -228,76 +258,83 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
       ++dropped;
       continue;
     }
-    new_id[v] = uint32_t(orig.size());
-    orig.push_back(v);
+    new_id[v] = uint32_t(st.orig.size());
+    st.orig.push_back(v);
   }
-  const size_t nv = orig.size();
-  std::vector<double> pts(3 * nv);
+  const size_t nv = st.orig.size();
+  st.pts.resize(3 * nv);
   for (size_t i = 0; i < nv; ++i)
-    for (int k = 0; k < 3; ++k) pts[3 * i + k] = P[3 * orig[i] + k];
-  std::vector<uint32_t> tri(3 * nt);
-  for (size_t i = 0; i < 3 * nt; ++i) tri[i] = new_id[first[s.triangles[i]]];
-  if (welded > 0) rep.repairs.push_back(format("welded %zu duplicate vertices", welded));
-  if (dropped > 0) rep.repairs.push_back(format("dropped %zu unreferenced vertices", dropped));
-  auto V = [&](uint32_t v) { return &pts[3 * size_t(v)]; };
+    for (int k = 0; k < 3; ++k) st.pts[3 * i + k] = P[3 * st.orig[i] + k];
+  st.tri.resize(3 * nt);
+  for (size_t i = 0; i < 3 * nt; ++i) st.tri[i] = new_id[first[s.triangles[i]]];
+  if (welded > 0) repairs.push_back(format("welded %zu duplicate vertices", welded));
+  if (dropped > 0) repairs.push_back(format("dropped %zu unreferenced vertices", dropped));
+}
 
-  // 3. Refusals, cheapest and most basic first.
+// Refuses, cheapest and most basic first: too few vertices, zero-area
+// triangles, two triangles on the same three vertices.
+void refuse_degenerate(const CheckState& st) {
+  const size_t nv = st.num_vertices(), nt = st.num_triangles();
+  const std::vector<uint32_t>& tri = st.tri;
   if (nv < 4)
-    throw bad(format(
+    throw bad_input(format(
         "surface has %zu distinct vertices in its triangles; a closed surface needs at least 4",
         nv));
   for (size_t t = 0; t < nt; ++t) {
     const uint32_t a = tri[3 * t], b = tri[3 * t + 1], c = tri[3 * t + 2];
-    if (a == b || b == c || c == a || collinear(V(a), V(b), V(c)))
-      throw bad(tri_name(t) + " has zero area (collinear or repeated vertices)");
+    if (a == b || b == c || c == a || collinear(st.point(a), st.point(b), st.point(c)))
+      throw bad_input(st.tri_name(t) + " has zero area (collinear or repeated vertices)");
   }
-  {  // the same three vertices twice
-    std::vector<uint64_t> key(nt);
-    for (size_t t = 0; t < nt; ++t) {
-      uint32_t v[3] = {tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]};
-      std::sort(v, v + 3);
-      // 3 x 21 bits would not hold large meshes: sort by a pair, compare fully.
-      key[t] = (uint64_t(v[0]) << 32) | v[1];
-    }
-    std::vector<uint32_t> by(nt);
-    std::iota(by.begin(), by.end(), 0u);
-    auto third = [&](uint32_t t) {
-      return std::max({tri[3 * size_t(t)], tri[3 * size_t(t) + 1], tri[3 * size_t(t) + 2]});
-    };
-    std::sort(by.begin(), by.end(), [&](uint32_t x, uint32_t y) {
-      if (key[x] != key[y]) return key[x] < key[y];
-      if (third(x) != third(y)) return third(x) < third(y);
-      return x < y;
-    });
-    size_t best_a = 0, best_b = nt;
-    for (size_t i = 1; i < nt; ++i)
-      if (key[by[i]] == key[by[i - 1]] && third(by[i]) == third(by[i - 1]) && by[i] < best_b)
-        best_a = by[i - 1], best_b = by[i];
-    if (best_b < nt)
-      throw bad(format("triangles %zu and %zu use the same three vertices (%u, %u, %u)", best_a,
-                       best_b, s.triangles[3 * best_b], s.triangles[3 * best_b + 1],
-                       s.triangles[3 * best_b + 2]));
+  // The same three vertices twice.
+  std::vector<uint64_t> key(nt);
+  for (size_t t = 0; t < nt; ++t) {
+    uint32_t v[3] = {tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]};
+    std::sort(v, v + 3);
+    // 3 x 21 bits would not hold large meshes: sort by a pair, compare fully.
+    key[t] = (uint64_t(v[0]) << 32) | v[1];
   }
+  std::vector<uint32_t> by(nt);
+  std::iota(by.begin(), by.end(), 0u);
+  auto third = [&](uint32_t t) {
+    return std::max({tri[3 * size_t(t)], tri[3 * size_t(t) + 1], tri[3 * size_t(t) + 2]});
+  };
+  std::sort(by.begin(), by.end(), [&](uint32_t x, uint32_t y) {
+    if (key[x] != key[y]) return key[x] < key[y];
+    if (third(x) != third(y)) return third(x) < third(y);
+    return x < y;
+  });
+  size_t best_a = 0, best_b = nt;
+  for (size_t i = 1; i < nt; ++i)
+    if (key[by[i]] == key[by[i - 1]] && third(by[i]) == third(by[i - 1]) && by[i] < best_b)
+      best_a = by[i - 1], best_b = by[i];
+  const std::vector<uint32_t>& input = st.input.triangles;
+  if (best_b < nt)
+    throw bad_input(format("triangles %zu and %zu use the same three vertices (%u, %u, %u)", best_a,
+                           best_b, input[3 * best_b], input[3 * best_b + 1],
+                           input[3 * best_b + 2]));
+}
 
-  // Edges: half-edge h = 3t + k runs from tri[h] to tri[3t + (k+1)%3].
-  const size_t nh = 3 * nt;
-  auto head = [&](size_t h) { return tri[h - h % 3 + (h % 3 + 1) % 3]; };
+// Pairs the half-edges (st.opp, st.num_edges); refuses open and
+// non-manifold edges, naming the one seen first in triangle order.
+void match_edges(CheckState& st) {
+  const std::vector<uint32_t>& tri = st.tri;
+  const size_t nh = tri.size();
   std::vector<uint64_t> ekey(nh);
   for (size_t h = 0; h < nh; ++h) {
-    const uint32_t a = tri[h], b = head(h);
+    const uint32_t a = tri[h], b = st.head(h);
     ekey[h] = (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
   }
   std::vector<uint32_t> hs(nh);
   std::iota(hs.begin(), hs.end(), 0u);
   std::sort(hs.begin(), hs.end(),
             [&](uint32_t x, uint32_t y) { return ekey[x] != ekey[y] ? ekey[x] < ekey[y] : x < y; });
-  std::vector<uint32_t> opp(nh, AabbTree::kNone);
+  std::vector<uint32_t>& opp = st.opp;
+  opp.assign(nh, AabbTree::kNone);
   size_t bad_begin = nh, bad_end = nh;  // the offending group seen first in triangle order
-  size_t num_edges = 0;
   for (size_t i = 0; i < nh;) {
     size_t j = i + 1;
     while (j < nh && ekey[hs[j]] == ekey[hs[i]]) ++j;
-    ++num_edges;
+    ++st.num_edges;
     if (j - i == 2) {
       opp[hs[i]] = hs[i + 1];
       opp[hs[i + 1]] = hs[i];
@@ -306,243 +343,302 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
     }
     i = j;
   }
-  if (bad_begin < nh) {
-    const uint32_t h = hs[bad_begin];
-    const uint32_t a = orig[std::min(tri[h], head(h))], b = orig[std::max(tri[h], head(h))];
-    if (bad_end - bad_begin == 1)
-      throw bad(format("open boundary: edge (%u, %u) belongs to one triangle only, ", a, b) +
-                tri_name(h / 3));
-    std::string list;
-    for (size_t i = bad_begin; i < bad_end && i < bad_begin + 8; ++i)
-      list += (list.empty() ? "" : ", ") + std::to_string(hs[i] / 3);
-    if (bad_end - bad_begin > 8) list += ", ...";
-    throw bad(
-        format("non-manifold edge (%u, %u): shared by %zu triangles (", a, b, bad_end - bad_begin) +
-        list + ")");
-  }
+  if (bad_begin == nh) return;
+  const uint32_t h = hs[bad_begin];
+  const uint32_t a = st.orig[std::min(tri[h], st.head(h))],
+                 b = st.orig[std::max(tri[h], st.head(h))];
+  if (bad_end - bad_begin == 1)
+    throw bad_input(format("open boundary: edge (%u, %u) belongs to one triangle only, ", a, b) +
+                    st.tri_name(h / 3));
+  std::string list;
+  for (size_t i = bad_begin; i < bad_end && i < bad_begin + 8; ++i)
+    list += (list.empty() ? "" : ", ") + std::to_string(hs[i] / 3);
+  if (bad_end - bad_begin > 8) list += ", ...";
+  throw bad_input(
+      format("non-manifold edge (%u, %u): shared by %zu triangles (", a, b, bad_end - bad_begin) +
+      list + ")");
+}
 
-  // Vertex fans: walk around each vertex across its edges; a second walk
-  // starting at the same vertex means a second fan.
-  {
-    std::vector<uint8_t> seen(nh, 0);                   // corners, indexed like half-edges
-    std::vector<uint32_t> fan_of(nv, AabbTree::kNone);  // first triangle of the first fan
-    for (size_t c0 = 0; c0 < nh; ++c0) {
-      if (seen[c0]) continue;
-      const uint32_t v = tri[c0];
-      if (fan_of[v] != AabbTree::kNone)
-        throw bad(
-            format("non-manifold vertex %u: its triangles form more than one fan (", orig[v]) +
-            format("triangles %u and %zu are not connected around it)", fan_of[v], c0 / 3));
-      fan_of[v] = uint32_t(c0 / 3);
-      size_t c = c0, out = c0;  // corner, and the half-edge leaving it we cross
-      do {
-        seen[c] = 1;
-        const size_t g = opp[out], t2 = g / 3;
-        size_t j2 = 0;
-        while (tri[3 * t2 + j2] != v) ++j2;
-        c = 3 * t2 + j2;
-        // The two half-edges of t2 at v: 3t2+j2 (leaving) and 3t2+(j2+2)%3 (arriving).
-        const size_t leave = 3 * t2 + j2, arrive = 3 * t2 + (j2 + 2) % 3;
-        out = (g == leave) ? arrive : leave;
-      } while (c != c0);
-    }
+// Refuses non-manifold vertices: walks around each vertex across its
+// edges; a second walk starting at the same vertex means a second fan.
+void refuse_nonmanifold_vertices(const CheckState& st) {
+  const std::vector<uint32_t>& tri = st.tri;
+  const size_t nh = tri.size();
+  std::vector<uint8_t> seen(nh, 0);  // corners, indexed like half-edges
+  // Per vertex: the first triangle of its first fan.
+  std::vector<uint32_t> fan_of(st.num_vertices(), AabbTree::kNone);
+  for (size_t c0 = 0; c0 < nh; ++c0) {
+    if (seen[c0]) continue;
+    const uint32_t v = tri[c0];
+    if (fan_of[v] != AabbTree::kNone)
+      throw bad_input(
+          format("non-manifold vertex %u: its triangles form more than one fan (", st.orig[v]) +
+          format("triangles %u and %zu are not connected around it)", fan_of[v], c0 / 3));
+    fan_of[v] = uint32_t(c0 / 3);
+    size_t c = c0, out = c0;  // corner, and the half-edge leaving it we cross
+    do {
+      seen[c] = 1;
+      const size_t g = st.opp[out], t2 = g / 3;
+      size_t j2 = 0;
+      while (tri[3 * t2 + j2] != v) ++j2;
+      c = 3 * t2 + j2;
+      // The two half-edges of t2 at v: 3t2+j2 (leaving) and 3t2+(j2+2)%3 (arriving).
+      const size_t leave = 3 * t2 + j2, arrive = 3 * t2 + (j2 + 2) % 3;
+      out = (g == leave) ? arrive : leave;
+    } while (c != c0);
   }
+}
 
-  // Orientation: breadth-first over edges. flip[t] makes t agree with the
-  // shell's first triangle; across an edge two triangles agree iff they
-  // run it in opposite directions.
-  std::vector<uint8_t> flip(nt, 0);
-  std::vector<uint32_t> shell(nt, AabbTree::kNone), shell_first;
-  {
-    std::vector<uint32_t> queue;
-    queue.reserve(nt);
-    for (size_t t0 = 0; t0 < nt; ++t0) {
-      if (shell[t0] != AabbTree::kNone) continue;
-      const uint32_t id = uint32_t(shell_first.size());
-      shell_first.push_back(uint32_t(t0));
-      shell[t0] = id;
-      queue.assign(1, uint32_t(t0));
-      for (size_t qi = 0; qi < queue.size(); ++qi) {
-        const uint32_t t = queue[qi];
-        for (int k = 0; k < 3; ++k) {
-          const size_t h = 3 * size_t(t) + k, g = opp[h], t2 = g / 3;
-          const uint8_t want = flip[t] ^ uint8_t(tri[h] == tri[g]);  // same direction: differ
-          if (shell[t2] == AabbTree::kNone) {
-            shell[t2] = id;
-            flip[t2] = want;
-            queue.push_back(uint32_t(t2));
-          } else if (flip[t2] != want) {
-            throw bad(format("shell %u cannot be oriented consistently (Moebius-like): ", id) +
-                      tri_name(t) + " and " + tri_name(t2) +
-                      format(" disagree across edge (%u, %u)", orig[std::min(tri[h], head(h))],
-                             orig[std::max(tri[h], head(h))]));
-          }
-        }
-      }
-    }
-  }
-  const size_t ns = shell_first.size();
-
-  // Self-intersections, exact, candidates from the box tree.
-  AabbTree tree;
-  tree.build(pts.data(), nv, tri.data(), nt);
-  if (!options.allow_self_intersections) {
-    std::vector<uint32_t> cand;
-    for (size_t i = 0; i < nt; ++i) {
-      const uint32_t* ti = &tri[3 * i];
-      double lo[3], hi[3];
+// Finds the shells and orients each consistently, breadth-first over
+// edges (st.shell, st.shell_first, st.flip); refuses a shell that cannot
+// be. Across an edge two triangles agree iff they run it in opposite
+// directions.
+void orient_consistently(CheckState& st) {
+  const std::vector<uint32_t>& tri = st.tri;
+  const size_t nt = st.num_triangles();
+  std::vector<uint8_t>& flip = st.flip;
+  std::vector<uint32_t>& shell = st.shell;
+  flip.assign(nt, 0);
+  shell.assign(nt, AabbTree::kNone);
+  std::vector<uint32_t> queue;
+  queue.reserve(nt);
+  for (size_t t0 = 0; t0 < nt; ++t0) {
+    if (shell[t0] != AabbTree::kNone) continue;
+    const uint32_t id = uint32_t(st.shell_first.size());
+    st.shell_first.push_back(uint32_t(t0));
+    shell[t0] = id;
+    queue.assign(1, uint32_t(t0));
+    for (size_t qi = 0; qi < queue.size(); ++qi) {
+      const uint32_t t = queue[qi];
       for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min({V(ti[0])[k], V(ti[1])[k], V(ti[2])[k]});
-        hi[k] = std::max({V(ti[0])[k], V(ti[1])[k], V(ti[2])[k]});
-      }
-      cand.clear();
-      tree.for_each_in_box(lo, hi, [&](uint32_t j, const double*) {
-        if (j > i) cand.push_back(j);
-      });
-      std::sort(cand.begin(), cand.end());
-      for (uint32_t j : cand) {
-        const uint32_t* tj = &tri[3 * size_t(j)];
-        // Shared vertices: ti[a] == tj[b].
-        int na = 0, sa[3], sb[3];
-        for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 3; ++b)
-            if (ti[a] == tj[b]) sa[na] = a, sb[na] = b, ++na;
-        bool hit;
-        if (na == 0) {
-          hit = triangles_intersect(V(ti[0]), V(ti[1]), V(ti[2]), V(tj[0]), V(tj[1]), V(tj[2]));
-        } else if (na == 1) {
-          hit = triangles_overlap_at_vertex(V(ti[sa[0]]), V(ti[(sa[0] + 1) % 3]),
-                                            V(ti[(sa[0] + 2) % 3]), V(tj[(sb[0] + 1) % 3]),
-                                            V(tj[(sb[0] + 2) % 3]));
-        } else {  // two (three was refused above)
-          hit = triangles_overlap_at_edge(V(ti[sa[0]]), V(ti[sa[1]]), V(ti[3 - sa[0] - sa[1]]),
-                                          V(tj[3 - sb[0] - sb[1]]));
+        const size_t h = 3 * size_t(t) + k, g = st.opp[h], t2 = g / 3;
+        const uint8_t want = flip[t] ^ uint8_t(tri[h] == tri[g]);  // same direction: differ
+        if (shell[t2] == AabbTree::kNone) {
+          shell[t2] = id;
+          flip[t2] = want;
+          queue.push_back(uint32_t(t2));
+        } else if (flip[t2] != want) {
+          throw bad_input(format("shell %u cannot be oriented consistently (Moebius-like): ", id) +
+                          st.tri_name(t) + " and " + st.tri_name(t2) +
+                          format(" disagree across edge (%u, %u)",
+                                 st.orig[std::min(tri[h], st.head(h))],
+                                 st.orig[std::max(tri[h], st.head(h))]));
         }
-        if (hit)
-          throw bad("self-intersection: " + tri_name(i) + " and " + tri_name(j) + " intersect");
       }
     }
   }
+}
 
-  // Nesting depth of each shell: exact ray parity from one of its vertices
-  // against the other shells (which do not pass through it).
-  std::vector<int> depth(ns, 0);
-  if (ns > 1) {
-    std::vector<uint8_t> parity(ns, 0);
-    std::vector<uint32_t> touched;
-    for (size_t sh = 0; sh < ns; ++sh) {
-      const double* p = V(tri[3 * size_t(shell_first[sh])]);
-      touched.clear();
-      for_each_ray_crossing(tree, p, 0, +1, [&](uint32_t t, const double*) {
-        const uint32_t other = shell[t];
-        if (other == sh) return;
-        if (!parity[other]) touched.push_back(other);
-        parity[other] ^= 1;
-      });
-      for (uint32_t o : touched) {
-        depth[sh] += parity[o];
-        parity[o] = 0;
-      }
+// Do the distinct triangles i and j meet anywhere but at the vertices
+// they share? Decided exactly.
+bool triangles_meet(const CheckState& st, size_t i, size_t j) {
+  const uint32_t* ti = &st.tri[3 * i];
+  const uint32_t* tj = &st.tri[3 * j];
+  auto V = [&](uint32_t v) { return st.point(v); };
+  // Shared vertices: ti[a] == tj[b].
+  int na = 0, sa[3], sb[3];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      if (ti[a] == tj[b]) sa[na] = a, sb[na] = b, ++na;
+  if (na == 0)
+    return triangles_intersect(V(ti[0]), V(ti[1]), V(ti[2]), V(tj[0]), V(tj[1]), V(tj[2]));
+  if (na == 1)
+    return triangles_overlap_at_vertex(V(ti[sa[0]]), V(ti[(sa[0] + 1) % 3]), V(ti[(sa[0] + 2) % 3]),
+                                       V(tj[(sb[0] + 1) % 3]), V(tj[(sb[0] + 2) % 3]));
+  // Two (three were refused by refuse_degenerate).
+  return triangles_overlap_at_edge(V(ti[sa[0]]), V(ti[sa[1]]), V(ti[3 - sa[0] - sa[1]]),
+                                   V(tj[3 - sb[0] - sb[1]]));
+}
+
+// Refuses self-intersections, exact, with candidates from the box
+// tree; the first pair (i, j > i) in triangle order is named.
+void refuse_self_intersections(const CheckState& st) {
+  std::vector<uint32_t> cand;
+  for (size_t i = 0; i < st.num_triangles(); ++i) {
+    const uint32_t* ti = &st.tri[3 * i];
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min({st.point(ti[0])[k], st.point(ti[1])[k], st.point(ti[2])[k]});
+      hi[k] = std::max({st.point(ti[0])[k], st.point(ti[1])[k], st.point(ti[2])[k]});
+    }
+    cand.clear();
+    st.tree.for_each_in_box(lo, hi, [&](uint32_t j, const double*) {
+      if (j > i) cand.push_back(j);
+    });
+    std::sort(cand.begin(), cand.end());
+    for (uint32_t j : cand)
+      if (triangles_meet(st, i, j))
+        throw bad_input("self-intersection: " + st.tri_name(i) + " and " + st.tri_name(j) +
+                        " intersect");
+  }
+}
+
+// The nesting depth of each shell (st.depth): exact ray parity from
+// one of its vertices against the other shells (which do not pass through
+// it).
+void nest_shells(CheckState& st) {
+  const size_t ns = st.num_shells();
+  st.depth.assign(ns, 0);
+  if (ns <= 1) return;
+  std::vector<uint8_t> parity(ns, 0);
+  std::vector<uint32_t> touched;
+  for (size_t sh = 0; sh < ns; ++sh) {
+    const double* p = st.point(st.tri[3 * size_t(st.shell_first[sh])]);
+    touched.clear();
+    for_each_ray_crossing(st.tree, p, 0, +1, [&](uint32_t t, const double*) {
+      const uint32_t other = st.shell[t];
+      if (other == sh) return;
+      if (!parity[other]) touched.push_back(other);
+      parity[other] ^= 1;
+    });
+    for (uint32_t o : touched) {
+      st.depth[sh] += parity[o];
+      parity[o] = 0;
     }
   }
+}
 
-  // Current orientation of each shell from its signed volume (about one of
-  // its vertices, to keep the terms small); when rounding could have
-  // changed its sign, from the side of the largest triangle on which its
-  // centroid is inside, decided exactly.
-  std::vector<double> vol(ns, 0), err(ns, 0), best_area(ns, -1);
-  std::vector<uint32_t> big(ns, 0);
-  std::vector<size_t> count(ns, 0);
-  for (size_t t = 0; t < nt; ++t) {
-    const uint32_t sh = shell[t];
-    ++count[sh];
-    const double* o = V(tri[3 * size_t(shell_first[sh])]);
-    const double* a = V(tri[3 * t]);
-    const double* b = V(tri[3 * t + (flip[t] ? 2 : 1)]);
-    const double* c = V(tri[3 * t + (flip[t] ? 1 : 2)]);
+// Per shell, as orient_consistently left it: six times its signed volume
+// (about one of its vertices, to keep the terms small) with a bound on its
+// rounding error, its largest triangle and its triangle count.
+struct ShellSums {
+  std::vector<double> vol, err;
+  std::vector<double> best_area;  // (twice the area)^2 of big
+  std::vector<uint32_t> big;
+  std::vector<size_t> count;
+};
+
+ShellSums sum_shells(const CheckState& st) {
+  const std::vector<uint32_t>& tri = st.tri;
+  const std::vector<uint8_t>& flip = st.flip;
+  const size_t ns = st.num_shells();
+  ShellSums sums{std::vector<double>(ns, 0), std::vector<double>(ns, 0),
+                 std::vector<double>(ns, -1), std::vector<uint32_t>(ns, 0),
+                 std::vector<size_t>(ns, 0)};
+  auto mag = [](const double* x) {
+    return std::max({std::fabs(x[0]), std::fabs(x[1]), std::fabs(x[2])});
+  };
+  for (size_t t = 0; t < st.num_triangles(); ++t) {
+    const uint32_t sh = st.shell[t];
+    ++sums.count[sh];
+    const double* o = st.point(tri[3 * size_t(st.shell_first[sh])]);
+    const double* a = st.point(tri[3 * t]);
+    const double* b = st.point(tri[3 * t + (flip[t] ? 2 : 1)]);
+    const double* c = st.point(tri[3 * t + (flip[t] ? 1 : 2)]);
     double u[3], v[3], w[3], e1[3], e2[3];
     for (int k = 0; k < 3; ++k)
       u[k] = a[k] - o[k], v[k] = b[k] - o[k], w[k] = c[k] - o[k], e1[k] = b[k] - a[k],
       e2[k] = c[k] - a[k];
-    vol[sh] += u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
-               u[2] * (v[0] * w[1] - v[1] * w[0]);
-    auto mag = [](const double* x) {
-      return std::max({std::fabs(x[0]), std::fabs(x[1]), std::fabs(x[2])});
-    };
-    err[sh] += 6 * mag(u) * mag(v) * mag(w);
+    sums.vol[sh] += u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+                    u[2] * (v[0] * w[1] - v[1] * w[0]);
+    sums.err[sh] += 6 * mag(u) * mag(v) * mag(w);
     const double n0 = e1[1] * e2[2] - e1[2] * e2[1], n1 = e1[2] * e2[0] - e1[0] * e2[2],
                  n2 = e1[0] * e2[1] - e1[1] * e2[0];
     const double area2 = n0 * n0 + n1 * n1 + n2 * n2;
-    if (area2 > best_area[sh]) best_area[sh] = area2, big[sh] = uint32_t(t);
+    if (area2 > sums.best_area[sh]) sums.best_area[sh] = area2, sums.big[sh] = uint32_t(t);
   }
-  for (size_t sh = 0; sh < ns; ++sh) {
-    const double bound = (double(count[sh]) + 16) * 2.3e-16 * err[sh];
-    bool outward;
-    if (std::fabs(vol[sh]) > bound) {
-      outward = vol[sh] > 0;
-    } else {
-      const size_t t = big[sh];
-      double tp[9], centroid[3];
-      const uint32_t corner[3] = {tri[3 * t], tri[3 * t + (flip[t] ? 2 : 1)],
-                                  tri[3 * t + (flip[t] ? 1 : 2)]};
-      for (int j = 0; j < 3; ++j)
-        for (int k = 0; k < 3; ++k) tp[3 * j + k] = V(corner[j])[k];
-      for (int k = 0; k < 3; ++k) centroid[k] = (tp[k] + tp[3 + k] + tp[6 + k]) / 3;
-      bool odd = false;
-      for_each_ray_crossing(tree, centroid, 0, +1, [&](uint32_t t2, const double*) {
-        if (shell[t2] == sh) odd = !odd;
-      });
-      // Inside the shell just behind the triangle iff it faces outward.
-      outward = odd == (inside_detail::side_perturbed(tp, centroid) < 0);
-    }
-    const bool want_outward = depth[sh] % 2 == 0;
-    if (outward != want_outward) {
-      vol[sh] = -vol[sh];
-      for (size_t t = 0; t < nt; ++t)
-        if (shell[t] == sh) flip[t] ^= 1;
-    }
-  }
+  return sums;
+}
 
-  // Report and write back.
+// Does shell sh, as orient_consistently left it, face outward? Its signed
+// volume says, unless rounding could have changed its sign; then the side
+// of its largest triangle on which its centroid is inside, decided exactly.
+bool faces_outward(const CheckState& st, const ShellSums& sums, size_t sh) {
+  const double bound = (double(sums.count[sh]) + 16) * 2.3e-16 * sums.err[sh];
+  if (std::fabs(sums.vol[sh]) > bound) return sums.vol[sh] > 0;
+  const std::vector<uint32_t>& tri = st.tri;
+  const size_t t = sums.big[sh];
+  double tp[9], centroid[3];
+  const uint32_t corner[3] = {tri[3 * t], tri[3 * t + (st.flip[t] ? 2 : 1)],
+                              tri[3 * t + (st.flip[t] ? 1 : 2)]};
+  for (int j = 0; j < 3; ++j)
+    for (int k = 0; k < 3; ++k) tp[3 * j + k] = st.point(corner[j])[k];
+  for (int k = 0; k < 3; ++k) centroid[k] = (tp[k] + tp[3 + k] + tp[6 + k]) / 3;
+  bool odd = false;
+  for_each_ray_crossing(st.tree, centroid, 0, +1, [&](uint32_t t2, const double*) {
+    if (st.shell[t2] == sh) odd = !odd;
+  });
+  // Inside the shell just behind the triangle iff it faces outward.
+  return odd == (inside_detail::side_perturbed(tp, centroid) < 0);
+}
+
+// Turns each shell to face away from the domain: outward at even depth,
+// into the void at odd depth (st.flip, and the sign of sums.vol).
+void orient_away_from_domain(CheckState& st, ShellSums& sums) {
+  for (size_t sh = 0; sh < st.num_shells(); ++sh) {
+    const bool want_outward = st.depth[sh] % 2 == 0;
+    if (faces_outward(st, sums, sh) != want_outward) {
+      sums.vol[sh] = -sums.vol[sh];
+      for (size_t t = 0; t < st.num_triangles(); ++t)
+        if (st.shell[t] == sh) st.flip[t] ^= 1;
+    }
+  }
+}
+
+// Applies the flips to st.tri and fills in the report (which already has
+// the weld's repairs).
+void write_report(CheckState& st, const ShellSums& sums, SurfaceReport& rep) {
+  const size_t nv = st.num_vertices(), nt = st.num_triangles(), ns = st.num_shells();
   std::vector<size_t> flipped(ns, 0), shell_vertices(ns, 0);
   for (size_t t = 0; t < nt; ++t) {
-    flipped[shell[t]] += flip[t];
-    if (flip[t]) std::swap(tri[3 * t + 1], tri[3 * t + 2]);
+    flipped[st.shell[t]] += st.flip[t];
+    if (st.flip[t]) std::swap(st.tri[3 * t + 1], st.tri[3 * t + 2]);
   }
-  {
-    std::vector<uint32_t> vshell(nv, AabbTree::kNone);
-    for (size_t t = 0; t < nt; ++t)
-      for (int k = 0; k < 3; ++k) vshell[tri[3 * t + k]] = shell[t];
-    for (size_t v = 0; v < nv; ++v) ++shell_vertices[vshell[v]];
-  }
+  std::vector<uint32_t> vshell(nv, AabbTree::kNone);
+  for (size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) vshell[st.tri[3 * t + k]] = st.shell[t];
+  for (size_t v = 0; v < nv; ++v) ++shell_vertices[vshell[v]];
   rep.vertices = nv;
-  rep.edges = num_edges;
+  rep.edges = st.num_edges;
   rep.triangles = nt;
   rep.shells = ns;
-  rep.euler = (long long)nv - (long long)num_edges + (long long)nt;
-  for (int k = 0; k < 3; ++k) rep.lo[k] = tree.lo()[k], rep.hi[k] = tree.hi()[k];
+  rep.euler = (long long)nv - (long long)st.num_edges + (long long)nt;
+  for (int k = 0; k < 3; ++k) rep.lo[k] = st.tree.lo()[k], rep.hi[k] = st.tree.hi()[k];
   for (size_t sh = 0; sh < ns; ++sh) {
+    const size_t count = sums.count[sh];
     SurfaceShell info;
-    info.triangles = count[sh];
+    info.triangles = count;
     info.vertices = shell_vertices[sh];
-    info.depth = depth[sh];
-    info.euler = (long long)info.vertices - (long long)(3 * count[sh] / 2) + (long long)count[sh];
-    info.volume = vol[sh] / 6;
+    info.depth = st.depth[sh];
+    info.euler = (long long)info.vertices - (long long)(3 * count / 2) + (long long)count;
+    info.volume = sums.vol[sh] / 6;
     rep.volume += info.volume;
-    if (depth[sh] % 2)
+    if (st.depth[sh] % 2)
       ++rep.voids;
     else
       ++rep.components;
     rep.shell.push_back(info);
-    if (flipped[sh] == count[sh])
-      rep.repairs.push_back(format("reoriented shell %zu (%zu triangles)", sh, count[sh]));
+    if (flipped[sh] == count)
+      rep.repairs.push_back(format("reoriented shell %zu (%zu triangles)", sh, count));
     else if (flipped[sh] > 0)
       rep.repairs.push_back(
           format("flipped %zu of the %zu triangles of shell %zu to orient it consistently",
-                 flipped[sh], count[sh], sh));
+                 flipped[sh], count, sh));
   }
-  s.points.swap(pts);
-  s.triangles.swap(tri);
+}
+
+}  // namespace surface_check_detail
+
+// The steps, in the order of surface_check.h; each refusal throws.
+SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
+  using namespace surface_check_detail;
+  refuse_malformed(s);
+  SurfaceReport rep;
+  CheckState st(s);
+  weld(s, st, rep.repairs);
+  refuse_degenerate(st);
+  match_edges(st);
+  refuse_nonmanifold_vertices(st);
+  orient_consistently(st);
+  st.tree.build(st.pts.data(), st.num_vertices(), st.tri.data(), st.num_triangles());
+  if (!options.allow_self_intersections) refuse_self_intersections(st);
+  nest_shells(st);
+  ShellSums sums = sum_shells(st);
+  orient_away_from_domain(st, sums);
+  write_report(st, sums, rep);
+  // Written back only now: a refused surface is left as it was.
+  s.points.swap(st.pts);
+  s.triangles.swap(st.tri);
   return rep;
 }
 

@@ -281,8 +281,193 @@ struct Attempt {
   std::vector<uint32_t> ring;  // the moving vertex's 2-ring
 };
 
+// Judged tets below the target as Remover::slivers lists them: (radius
+// ratio, slot), worst first.
+using Slivers = std::vector<std::pair<double, uint32_t>>;
+
+// How good the mesh is, to keep the best state seen: a round can also make
+// a new sliver somewhere, and the last round is not always the best.
+// States are ranked by their judged tets below the report's sliver bar,
+// then by the worst one, then by those below the target. (Ranked by the
+// worst tet first, a big mesh with one sliver no round can fix, and a worst
+// tet that wobbles by 1e-4 from round to round, threw all its rounds away:
+// 10^6 vertices, 24K moves undone.)
+struct MeshState {
+  size_t below_bar = SIZE_MAX;
+  double worst = -1;
+  size_t count = SIZE_MAX;
+  bool better_than(const MeshState& o) const {
+    if (below_bar != o.below_bar) return below_bar < o.below_bar;
+    if (worst != o.worst) return worst > o.worst;
+    return count < o.count;
+  }
+};
+
+MeshState state_of(const Slivers& bad, double target) {
+  MeshState st;
+  st.below_bar =
+      size_t(std::lower_bound(bad.begin(), bad.end(),
+                              std::make_pair(QualityReport::kSliverRadiusRatio, uint32_t(0))) -
+             bad.begin());
+  st.worst = bad.empty() ? target : bad.front().first;
+  st.count = bad.size();
+  return st;
+}
+
+// The unit normal of the face of tet q opposite q[k], oriented away from
+// it (towards q[k]); zero for a flat face.
+void away_from_opposite_face(const std::vector<double>& points, const std::array<uint32_t, 4>& q,
+                             int k, double away[3]) {
+  const double* a = &points[3 * size_t(q[(k + 1) % 4])];
+  const double* b = &points[3 * size_t(q[(k + 2) % 4])];
+  const double* c = &points[3 * size_t(q[(k + 3) % 4])];
+  const double* x = &points[3 * size_t(q[k])];
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+               w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  vec3::cross(u, w, away);
+  if ((x[0] - a[0]) * away[0] + (x[1] - a[1]) * away[1] + (x[2] - a[2]) * away[2] < 0)
+    for (int i = 0; i < 3; ++i) away[i] = -away[i];
+  const double len = std::sqrt(away[0] * away[0] + away[1] * away[1] + away[2] * away[2]);
+  if (len > 0)
+    for (int i = 0; i < 3; ++i) away[i] /= len;
+}
+
+// The rounds of moves of one remove_slivers run, and what they share: the
+// vertex graph of the round, and per vertex the locks and the sequence
+// numbers of its last move and last failure.
+class MoveRounds {
+ public:
+  MoveRounds(std::vector<double>& points, const std::vector<uint8_t>& kinds, const AabbTree& tree,
+             const SizingFunction& mu, double edge_scale, const SliverOptions& options,
+             unsigned threads)
+      : points_(points),
+        kinds_(kinds),
+        tree_(tree),
+        mu_(mu),
+        edge_scale_(edge_scale),
+        options_(options),
+        threads_(threads),
+        locked_(points.size() / 3),
+        conflict_(points.size() / 3),
+        moved_at_(points.size() / 3, 0),
+        failed_at_(points.size() / 3, 0) {}
+
+  // Moves vertices of the slivers bad of dt (the points' tetrahedralization)
+  // in passes over the slivers not yet served. Each sliver in parallel: its
+  // free vertices in turn until one finds a better place, judged on the
+  // points as the pass found them. Then in order, worst sliver first
+  // (take_moves). Returns the number of moves; dt is left to rebuild.
+  size_t run(const vtm_delaunay::Delaunay& dt, const Slivers& bad, int round) {
+    graph_.build(dt);
+    std::fill(locked_.begin(), locked_.end(), 0);
+    size_t moved = 0;
+    // The worst slivers first, at most per_round of them: each costs a few
+    // dozen local triangulations, and a big mesh can have tens of thousands.
+    const size_t per_round =
+        std::max(options_.min_per_round, points_.size() / 3 / options_.vertices_per_sliver);
+    std::vector<size_t> pending(std::min(bad.size(), per_round));
+    for (size_t i = 0; i < pending.size(); ++i) pending[i] = i;
+    // At most kPasses passes: dense clusters of slivers would need one pass
+    // per move; what is left waits for the next round.
+    constexpr int kPasses = 4;
+    for (int pass = 0; pass < kPasses && !pending.empty(); ++pass) {
+      std::vector<Attempt> attempts(pending.size());
+      parallel_for(pending.size(), threads_, 16, [&](size_t begin, size_t end) {
+        Remover remover(points_, kinds_, tree_, mu_, edge_scale_);
+        for (size_t i = begin; i < end; ++i)
+          attempt(remover, dt.tet_vertices(bad[pending[i]].second), round, attempts[i]);
+      });
+      moved += take_moves(attempts, pending);
+    }
+    return moved;
+  }
+
+ private:
+  // A vertex that found no better place is not tried again until it or a
+  // neighbour has moved (sequence numbers of moves): the same neighbourhood
+  // would most likely fail again, and most of the work is such retries.
+  bool worth_trying(uint32_t v) const {
+    if (locked_[v] || (kinds_[v] != kInteriorVertex && kinds_[v] != kSurfaceVertex)) return false;
+    if (failed_at_[v] == 0) return true;
+    bool changed = moved_at_[v] > failed_at_[v];
+    for (uint32_t i = graph_.start[v]; i < graph_.start[v + 1] && !changed; ++i)
+      changed = moved_at_[graph_.adj[i]] > failed_at_[v];
+    return changed;
+  }
+
+  // One sliver's try (tet q): its vertices in turn until one finds a better
+  // place. The points are only read.
+  void attempt(Remover& remover, const std::array<uint32_t, 4>& q, int round, Attempt& out) const {
+    for (int k = 0; k < 4; ++k) {
+      const uint32_t v = q[k];
+      if (!worth_trying(v)) continue;
+      const uint64_t salt =
+          options_.seed * 0x9E3779B97F4A7C15ull + uint64_t(round) * 1000003ull + v;
+      double away[3];
+      away_from_opposite_face(points_, q, k, away);
+      if (remover.improve(v, graph_, salt, options_.directions, away, out.position)) {
+        out.vertex = v;
+        out.ring = remover.ring();
+        return;
+      }
+      out.tried[out.failed++] = v;
+    }
+  }
+
+  // Takes the moves of a pass's attempts (for the slivers pending), in
+  // order: a move is taken unless a move of this pass lies in its 2-ring
+  // (it was judged on a neighbourhood that has changed: the next pass
+  // judges it again); a taken move locks its 1-ring for the round, as the
+  // graph around it is stale until the rebuild. Leaves in pending the
+  // slivers to try again; returns the number of moves taken.
+  size_t take_moves(const std::vector<Attempt>& attempts, std::vector<size_t>& pending) {
+    // A failure dates from the pass's start: a move taken below, earlier
+    // in the order, changes the neighbourhood it was judged on.
+    const uint64_t judged = sequence_ + 1;
+    std::vector<size_t> again;
+    std::vector<uint32_t> touched;  // the 2-rings of this pass's moves
+    size_t moved = 0;
+    for (size_t i = 0; i < attempts.size(); ++i) {
+      const Attempt& a = attempts[i];
+      for (int k = 0; k < a.failed; ++k) failed_at_[a.tried[k]] = judged;
+      if (a.vertex == vtm_delaunay::kNone) continue;
+      if (conflict_[a.vertex]) {
+        again.push_back(pending[i]);
+        continue;
+      }
+      std::copy(a.position, a.position + 3, &points_[3 * size_t(a.vertex)]);
+      moved_at_[a.vertex] = sequence_ += 2;
+      for (uint32_t u : a.ring) {
+        if (!conflict_[u]) touched.push_back(u);
+        conflict_[u] = 1;
+      }
+      locked_[a.vertex] = 1;
+      for (uint32_t j = graph_.start[a.vertex]; j < graph_.start[a.vertex + 1]; ++j)
+        locked_[graph_.adj[j]] = 1;
+      ++moved;
+    }
+    for (uint32_t u : touched) conflict_[u] = 0;
+    pending.swap(again);
+    return moved;
+  }
+
+  std::vector<double>& points_;
+  const std::vector<uint8_t>& kinds_;
+  const AabbTree& tree_;
+  const SizingFunction& mu_;
+  const double edge_scale_;
+  const SliverOptions& options_;
+  const unsigned threads_;
+  VertexGraph graph_;
+  std::vector<uint8_t> locked_, conflict_;
+  std::vector<uint64_t> moved_at_, failed_at_;
+  uint64_t sequence_ = 0;
+};
+
 }  // namespace sliver_detail
 
+// Rounds of moves (MoveRounds), each followed by a rebuild, until no
+// sliver is left or no move is taken; then back to the best state seen.
 SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_t>& kinds,
                            vtm_delaunay::Delaunay& dt, const AabbTree& tree,
                            const SizingFunction& mu, double edge_scale,
@@ -290,149 +475,29 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
   using namespace sliver_detail;
   SliverStats stats;
   if (!(edge_scale > 0) || kinds.size() != points.size() / 3) return stats;
-  VertexGraph graph;
   const unsigned threads = options.threads > 0 ? unsigned(options.threads) : engine_threads();
   const Remover scan(points, kinds, tree, mu, edge_scale);
-  std::vector<uint8_t> locked(points.size() / 3), conflict(points.size() / 3);
-  // A vertex that found no better place is not tried again until it or a
-  // neighbour has moved (sequence numbers of moves): the same neighbourhood
-  // would most likely fail again, and most of the work is such retries.
-  std::vector<uint64_t> moved_at(points.size() / 3, 0), failed_at(points.size() / 3, 0);
-  uint64_t sequence = 0;
-  // The best state seen: a round can also make a new sliver somewhere, and
-  // the last round is not always the best. States are ranked by their
-  // judged tets below the report's sliver bar, then by the worst one, then
-  // by those below the target. (Ranked by the worst tet first, a big mesh
-  // with one sliver no round can fix, and a worst tet that wobbles by
-  // 1e-4 from round to round, threw all its rounds away: 10^6 vertices,
-  // 24K moves undone.)
-  struct State {
-    size_t below_bar = SIZE_MAX;
-    double worst = -1;
-    size_t count = SIZE_MAX;
-    bool better_than(const State& o) const {
-      if (below_bar != o.below_bar) return below_bar < o.below_bar;
-      if (worst != o.worst) return worst > o.worst;
-      return count < o.count;
-    }
-  };
-  auto state_of = [&](const std::vector<std::pair<double, uint32_t>>& bad) {
-    State st;
-    st.below_bar =
-        size_t(std::lower_bound(bad.begin(), bad.end(),
-                                std::make_pair(QualityReport::kSliverRadiusRatio, uint32_t(0))) -
-               bad.begin());
-    st.worst = bad.empty() ? options.target : bad.front().first;
-    st.count = bad.size();
-    return st;
-  };
+  MoveRounds rounds(points, kinds, tree, mu, edge_scale, options, threads);
   std::vector<double> best_points;
-  State best;
+  MeshState best;
   for (int round = 0; round < options.rounds; ++round) {
-    const auto bad = scan.slivers(dt, options.target, threads);
+    const Slivers bad = scan.slivers(dt, options.target, threads);
     if (round == 0) stats.slivers_before = bad.size();
     stats.slivers_after = bad.size();
-    const State now = state_of(bad);
+    const MeshState now = state_of(bad, options.target);
     if (now.better_than(best)) {
       best = now;
       best_points = points;
     }
     if (bad.empty()) break;
-    graph.build(dt);
-    auto attempt = [&](Remover& remover, const std::array<uint32_t, 4>& q, Attempt& out) {
-      for (int k = 0; k < 4; ++k) {
-        const uint32_t v = q[k];
-        if (locked[v] || (kinds[v] != kInteriorVertex && kinds[v] != kSurfaceVertex)) continue;
-        if (failed_at[v] > 0) {
-          bool changed = moved_at[v] > failed_at[v];
-          for (uint32_t i = graph.start[v]; i < graph.start[v + 1] && !changed; ++i)
-            changed = moved_at[graph.adj[i]] > failed_at[v];
-          if (!changed) continue;
-        }
-        const uint64_t salt =
-            options.seed * 0x9E3779B97F4A7C15ull + uint64_t(round) * 1000003ull + v;
-        // The normal of the face opposite v, oriented away from it.
-        const double* a = &points[3 * size_t(q[(k + 1) % 4])];
-        const double* b = &points[3 * size_t(q[(k + 2) % 4])];
-        const double* c = &points[3 * size_t(q[(k + 3) % 4])];
-        const double* x = &points[3 * size_t(v)];
-        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
-                     w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-        double away[3];
-        vec3::cross(u, w, away);
-        if ((x[0] - a[0]) * away[0] + (x[1] - a[1]) * away[1] + (x[2] - a[2]) * away[2] < 0)
-          for (double& e : away) e = -e;
-        const double len = std::sqrt(away[0] * away[0] + away[1] * away[1] + away[2] * away[2]);
-        if (len > 0)
-          for (double& e : away) e /= len;
-        if (remover.improve(v, graph, salt, options.directions, away, out.position)) {
-          out.vertex = v;
-          out.ring = remover.ring();
-          return;
-        }
-        out.tried[out.failed++] = v;
-      }
-    };
-    // Passes over the slivers not yet served. Each sliver in parallel: its
-    // free vertices in turn until one finds a better place, judged on the
-    // points as the pass found them. Then in order, worst sliver first: a
-    // move is taken unless a move of this pass lies in its 2-ring (it was
-    // judged on a neighbourhood that has changed: the next pass judges it
-    // again); a taken move locks its 1-ring for the round, as the graph
-    // around it is stale until the rebuild.
-    std::fill(locked.begin(), locked.end(), 0);
-    size_t moved = 0;
-    // The worst slivers first, at most per_round of them: each costs a few
-    // dozen local triangulations, and a big mesh can have tens of thousands.
-    const size_t per_round =
-        std::max(options.min_per_round, points.size() / 3 / options.vertices_per_sliver);
-    std::vector<size_t> pending(std::min(bad.size(), per_round));
-    for (size_t i = 0; i < pending.size(); ++i) pending[i] = i;
-    std::vector<uint32_t> touched;  // the 2-rings of this pass's moves
-    // At most kPasses passes: dense clusters of slivers would need one pass
-    // per move; what is left waits for the next round.
-    constexpr int kPasses = 4;
-    for (int pass = 0; pass < kPasses && !pending.empty(); ++pass) {
-      std::vector<Attempt> attempts(pending.size());
-      parallel_for(pending.size(), threads, 16, [&](size_t begin, size_t end) {
-        Remover remover(points, kinds, tree, mu, edge_scale);
-        for (size_t i = begin; i < end; ++i)
-          attempt(remover, dt.tet_vertices(bad[pending[i]].second), attempts[i]);
-      });
-      // A failure dates from the pass's start: a move taken below, earlier
-      // in the order, changes the neighbourhood it was judged on.
-      const uint64_t judged = sequence + 1;
-      std::vector<size_t> again;
-      for (size_t i = 0; i < attempts.size(); ++i) {
-        const Attempt& a = attempts[i];
-        for (int k = 0; k < a.failed; ++k) failed_at[a.tried[k]] = judged;
-        if (a.vertex == vtm_delaunay::kNone) continue;
-        if (conflict[a.vertex]) {
-          again.push_back(pending[i]);
-          continue;
-        }
-        std::copy(a.position, a.position + 3, &points[3 * size_t(a.vertex)]);
-        moved_at[a.vertex] = sequence += 2;
-        for (uint32_t u : a.ring) {
-          if (!conflict[u]) touched.push_back(u);
-          conflict[u] = 1;
-        }
-        locked[a.vertex] = 1;
-        for (uint32_t j = graph.start[a.vertex]; j < graph.start[a.vertex + 1]; ++j)
-          locked[graph.adj[j]] = 1;
-        ++moved;
-      }
-      for (uint32_t u : touched) conflict[u] = 0;
-      touched.clear();
-      pending.swap(again);
-    }
+    const size_t moved = rounds.run(dt, bad, round);
     stats.moves += moved;
     stats.rounds = round + 1;
     dt.rebuild(points.data());
     if (moved == 0) break;
   }
-  auto bad = scan.slivers(dt, options.target, threads);
-  if (best.better_than(state_of(bad))) {
+  Slivers bad = scan.slivers(dt, options.target, threads);
+  if (best.better_than(state_of(bad, options.target))) {
     points = best_points;
     dt.rebuild(points.data());
     bad = scan.slivers(dt, options.target, threads);
