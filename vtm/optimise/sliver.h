@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "../../delaunay/delaunay.h"
+#include "../../vtm.h"
 #include "../domain/aabb_tree.h"
 #include "odt.h"
 
@@ -27,16 +28,17 @@ namespace vtm {
 struct SliverOptions {
   double target = 0.4;  // radius ratio below which a tet is worked on
   int rounds = 12;      // move rounds (each followed by a rebuild)
-  int directions =
-      6;  // random directions per vertex and step, after 2 along the opposite face normal
-  uint64_t seed = 1;
+  // Random directions per vertex and step, after 2 along the opposite face
+  // normal.
+  int directions = 6;
+  uint64_t seed = Options().seed;
   // Slivers worked on per round, worst first: at most the larger of
   // min_per_round and (vertices / vertices_per_sliver).
   size_t min_per_round = 2000;
   size_t vertices_per_sliver = 200;
   // Threads for the parallel passes (0: the hardware's, at most 8); the
   // result does not depend on it. mu must then be thread-safe.
-  int threads = 0;
+  int threads = Options().threads;
 };
 
 struct SliverStats {

@@ -2,7 +2,7 @@
 // still be slivers, almost all of them on the boundary (their four
 // vertices on the surface, two or three of their faces boundary faces):
 // the optimisation put their vertices on the surface and the improvement
-// does not change the boundary. Two repairs, tried on the bad tets only:
+// does not change the boundary. Four repairs, tried on the bad tets only:
 //
 //  - Peeling. A bad tet with two boundary faces (sharing an edge ab) whose
 //    opposite edge cd is not on the boundary, or with three boundary faces
@@ -10,12 +10,19 @@
 //    faces become boundary faces. The boundary stays a closed 2-manifold;
 //    the volume changes by the tet's own, tiny for a flat tet; a vertex
 //    left without tets is dropped.
+//  - Flips. 2-3 across an interior face, 3-2 around an interior edge, when
+//    the worst of the new tets is better than the worst of the old ones
+//    (for bad connections of vertices that cannot move).
 //  - Worst-tet smoothing. Each movable vertex of a bad tet steps up the
 //    gradient of the worst radius ratio of its tets (surface vertices in
 //    their tangent plane, put back on the input surface), accepted only if
 //    that worst value rises and every tet stays positively oriented.
 //    From the second round on, the crease and corner vertices of the bad
 //    tets left give up their feature locally and slide on the surface.
+//  - Edge collapse, from the third round on: the shortest edge of a bad tet
+//    (under half its longest) collapses when the link condition keeps the
+//    mesh a manifold and the worst tet around gets better; a boundary
+//    vertex only into a boundary vertex. The mesh loses a vertex.
 //
 // A tet is bad when its radius ratio is below min_radius_ratio or its
 // smallest dihedral angle below min_dihedral_degrees. A mesh with no bad
@@ -34,7 +41,9 @@ namespace vtm {
 struct WorstTetOptions {
   double min_radius_ratio = 0.25;
   double min_dihedral_degrees = 12.0;
-  int passes = 6;  // rounds of (peeling, smoothing); stops early when nothing changes
+  // Rounds of (peeling, flips, feature release, edge collapses, smoothing);
+  // stops early when nothing changes.
+  int passes = 6;
 };
 
 struct WorstTetStats {
