@@ -71,6 +71,7 @@
 
 #include "bench_util.h"
 #include "delaunay/delaunay.h"
+#include "tests/delaunay_check.h"
 
 namespace {
 
@@ -78,19 +79,8 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using CgalDT = CGAL::Delaunay_triangulation_3<K>;
 using Clock = std::chrono::steady_clock;
 
-// splitmix64: the same points on every platform.
-struct Rng {
-  uint64_t s;
-  explicit Rng(uint64_t seed) : s(seed * 0x9E3779B97F4A7C15ull + 0x1234567ull) {}
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }
-  double uniform(double a, double b) { return a + (b - a) * uniform(); }
-};
+// The tests' generator: the same points on every platform.
+using dcheck::Rng;
 
 std::vector<double> uniform_points(size_t n, uint64_t seed) {
   Rng rng(seed);

@@ -35,6 +35,7 @@
 
 #include "delaunay/delaunay.h"
 #include "delaunay/predicates.h"
+#include "vtm/util/random.h"
 
 namespace dcheck {
 
@@ -44,16 +45,11 @@ using vtm_delaunay::kNone;
 
 // ---------------------------------------------------------------------------
 // Deterministic random numbers (splitmix64): same sequence on every platform.
-struct Rng {
-  uint64_t s;
-  explicit Rng(uint64_t seed) : s(seed * 0x9E3779B97F4A7C15ull + 0x1234567ull) {}
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }
+// The engine's SplitMix64 from a scrambled seed, with the draws the tests
+// and benchmarks need.
+struct Rng : vtm::SplitMix64 {
+  explicit Rng(uint64_t seed) : vtm::SplitMix64(seed * 0x9E3779B97F4A7C15ull + 0x1234567ull) {}
+  using vtm::SplitMix64::uniform;
   double uniform(double a, double b) { return a + (b - a) * uniform(); }
   uint64_t below(uint64_t n) { return next() % n; }
   double gauss() {

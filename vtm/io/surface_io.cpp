@@ -19,6 +19,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <type_traits>
 #include <vector>
 
 #include "../../vtm.h"
@@ -486,46 +487,44 @@ size_t ply_size(PlyType t) {
 
 bool ply_is_integer(PlyType t) { return t != PlyType::Float32 && t != PlyType::Float64; }
 
-double ply_real(PlyType t, const char* p, bool swap) {
+// Calls f with a value of the C++ type of t (its value unused): one switch
+// for every reader of a PLY scalar.
+template <class F>
+auto ply_with_type(PlyType t, F f) {
   switch (t) {
     case PlyType::Int8:
-      return load<int8_t>(p, swap);
+      return f(int8_t());
     case PlyType::UInt8:
-      return load<uint8_t>(p, swap);
+      return f(uint8_t());
     case PlyType::Int16:
-      return load<int16_t>(p, swap);
+      return f(int16_t());
     case PlyType::UInt16:
-      return load<uint16_t>(p, swap);
+      return f(uint16_t());
     case PlyType::Int32:
-      return load<int32_t>(p, swap);
+      return f(int32_t());
     case PlyType::UInt32:
-      return load<uint32_t>(p, swap);
+      return f(uint32_t());
     case PlyType::Float32:
-      return load<float>(p, swap);
+      return f(float());
     case PlyType::Float64:
-      return load<double>(p, swap);
+      break;
   }
-  return 0;
+  return f(double());
 }
 
-// For integer types only.
+double ply_real(PlyType t, const char* p, bool swap) {
+  return ply_with_type(t, [&](auto type) { return double(load<decltype(type)>(p, swap)); });
+}
+
+// For integer types only (0 for the others).
 int64_t ply_integer(PlyType t, const char* p, bool swap) {
-  switch (t) {
-    case PlyType::Int8:
-      return load<int8_t>(p, swap);
-    case PlyType::UInt8:
-      return load<uint8_t>(p, swap);
-    case PlyType::Int16:
-      return load<int16_t>(p, swap);
-    case PlyType::UInt16:
-      return load<uint16_t>(p, swap);
-    case PlyType::Int32:
-      return load<int32_t>(p, swap);
-    case PlyType::UInt32:
-      return load<uint32_t>(p, swap);
-    default:
+  return ply_with_type(t, [&](auto type) -> int64_t {
+    using T = decltype(type);
+    if constexpr (std::is_integral_v<T>)
+      return load<T>(p, swap);
+    else
       return 0;
-  }
+  });
 }
 
 enum class PlyRole : uint8_t { Skip, X, Y, Z, Indices };
