@@ -23,10 +23,10 @@ struct RunResult {
   std::string out;  // stdout and stderr, interleaved
 };
 
-// Runs `vtm ARGS` through the shell and captures its output and exit code.
-inline RunResult run_vtm(const std::string& args) {
+// Runs a shell command, capturing its stdout (and stderr if the command
+// redirects it) and exit code.
+inline RunResult run_command(const std::string& cmd) {
   RunResult r;
-  const std::string cmd = vtm_bin() + " " + args + " 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;
   char buf[4096];
@@ -35,6 +35,11 @@ inline RunResult run_vtm(const std::string& args) {
   const int status = pclose(pipe);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// Runs `vtm ARGS` through the shell and captures its output and exit code.
+inline RunResult run_vtm(const std::string& args) {
+  return run_command(vtm_bin() + " " + args + " 2>&1");
 }
 
 // A fresh temporary directory for one test, removed by the OS's tmp policy.

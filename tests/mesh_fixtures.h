@@ -13,6 +13,7 @@
 #include <tuple>
 #include <vector>
 
+#include "cli_run.h"
 #include "delaunay/delaunay.h"
 #include "vtm.h"
 #include "vtm/report/quality.h"
@@ -110,22 +111,7 @@ inline size_t coordinate_mismatches(const std::vector<double>& a, const std::vec
   return bad;
 }
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out;  // stdout (and stderr if the command redirects it)
-};
-
-// Runs a shell command, capturing its stdout.
-inline CommandResult run_command(const std::string& cmd) {
-  CommandResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buf[4096];
-  size_t got;
-  while ((got = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, got);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+// The shell runner of the CLI tests, for the format round trips.
+using CommandResult = RunResult;
 
 }  // namespace vtm_test
