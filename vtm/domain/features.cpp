@@ -439,9 +439,20 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
     f.smooth_at_scale = dropped.size();
   }
 
+  // The creases again without the dropped edges, keeping what the filters
+  // counted so far.
+  auto redetect = [&]() {
+    std::sort(dropped.begin(), dropped.end());
+    const Features counts = f;
+    f = detect_creases(s, adj, angle_degrees, dropped);
+    f.smooth_at_scale = counts.smooth_at_scale;
+    f.crowded_dropped = counts.crowded_dropped;
+    f.crowded_keep_scale = counts.crowded_keep_scale;
+  };
+
   // Crowded creases: where two creases run closer than a fraction of a
   // target edge, no mesh can follow both without slivers between them (the
-  // facets of a thin faceted tube, a chamfer narrower than the tets).
+  // ledges of thin blades, a chamfer narrower than the tets).
   if (options.scale > 0 && f.num_edges() > 0) {
     double keep_radius = 0;
     std::vector<std::pair<uint32_t, uint32_t>> crowded =
@@ -450,12 +461,7 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
       f.crowded_dropped = crowded.size();
       f.crowded_keep_scale = keep_radius / kCrowdedDistance;
       dropped.insert(dropped.end(), crowded.begin(), crowded.end());
-      std::sort(dropped.begin(), dropped.end());
-      const Features counts = f;
-      f = detect_creases(s, adj, angle_degrees, dropped);
-      f.smooth_at_scale = counts.smooth_at_scale;
-      f.crowded_dropped = counts.crowded_dropped;
-      f.crowded_keep_scale = counts.crowded_keep_scale;
+      redetect();
     }
   }
 
@@ -489,12 +495,7 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
   }
   const size_t short_dropped = dropped.size() - before_short;
   if (short_dropped > 0) {
-    std::sort(dropped.begin(), dropped.end());
-    const Features counts = f;
-    f = detect_creases(s, adj, angle_degrees, dropped);
-    f.smooth_at_scale = counts.smooth_at_scale;
-    f.crowded_dropped = counts.crowded_dropped;
-    f.crowded_keep_scale = counts.crowded_keep_scale;
+    redetect();
   }
   f.candidate_edges = f.num_edges() + dropped.size();
   f.short_dropped = short_dropped;

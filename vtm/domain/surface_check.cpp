@@ -11,21 +11,13 @@
 #include "../../delaunay/predicates.h"
 #include "aabb_tree.h"
 #include "inside.h"
+#include "../util/format.h"
 
 namespace vtm {
 
 namespace surface_check_detail {
 
 using vtm_delaunay::orient3d;
-
-std::string format(const char* fmt, ...) {
-  char buf[512];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, args);
-  va_end(args);
-  return buf;
-}
 
 // orient2d of a, b, c projected on coordinates (u, w).
 inline int o2(const double* a, const double* b, const double* c, int u, int w) {
@@ -157,7 +149,6 @@ bool triangles_overlap_at_edge(const double* u, const double* v, const double* c
 }  // namespace surface_check_detail
 
 std::string SurfaceReport::summary() const {
-  using surface_check_detail::format;
   std::string out = format(
       "%zu vertices, %zu edges, %zu triangles; %zu shell%s (%zu component%s, %zu void%s); "
       "Euler characteristic %lld\n",

@@ -467,24 +467,6 @@ bool parse_ply_type(std::string_view s, PlyType& t) {
   return false;
 }
 
-size_t ply_size(PlyType t) {
-  switch (t) {
-    case PlyType::Int8:
-    case PlyType::UInt8:
-      return 1;
-    case PlyType::Int16:
-    case PlyType::UInt16:
-      return 2;
-    case PlyType::Int32:
-    case PlyType::UInt32:
-    case PlyType::Float32:
-      return 4;
-    case PlyType::Float64:
-      return 8;
-  }
-  return 1;
-}
-
 bool ply_is_integer(PlyType t) { return t != PlyType::Float32 && t != PlyType::Float64; }
 
 // Calls f with a value of the C++ type of t (its value unused): one switch
@@ -510,6 +492,10 @@ auto ply_with_type(PlyType t, F f) {
       break;
   }
   return f(double());
+}
+
+size_t ply_size(PlyType t) {
+  return ply_with_type(t, [](auto type) { return sizeof(type); });
 }
 
 double ply_real(PlyType t, const char* p, bool swap) {

@@ -49,6 +49,8 @@ constexpr double kFirstStep = 0.2;
 constexpr double kLastStep = 1e-3;
 constexpr double kGradientStep = 1e-5;
 constexpr uint32_t kNoTet = 0xffffffffu;
+// The vertex that closes the mesh over its boundary, in the link condition.
+constexpr uint32_t kOutsideVertex = 0xffffffffu;
 
 class WorstTetRepair {
  public:
@@ -109,16 +111,18 @@ class WorstTetRepair {
 
   // ---- peeling -------------------------------------------------------------
 
+  // The live tets of every face and of every vertex (the stars, kept
+  // current by replace from here on), and the boundary faces of every edge.
   void count_faces() {
     faces_.clear();
     boundary_edges_.clear();
-    vertex_tets_.assign(nv_, 0);
+    stars_.assign(nv_, {});
     for (size_t t = 0; t < dead_.size(); ++t) {
       if (dead_[t]) continue;
       const uint32_t* q = &mesh_.tets[4 * t];
       for (int k = 0; k < 4; ++k) {
         ++faces_[opposite(q, k)];
-        ++vertex_tets_[q[k]];
+        stars_[q[k]].push_back(uint32_t(t));
       }
     }
     for (const auto& [f, count] : faces_)
@@ -139,23 +143,6 @@ class WorstTetRepair {
     return it != faces_.end() && it->second == 1;
   }
 
-  void remove_tet(size_t t) {
-    dead_[t] = 1;
-    const uint32_t* q = &mesh_.tets[4 * t];
-    for (int k = 0; k < 4; ++k) {
-      --vertex_tets_[q[k]];
-      const Face f = opposite(q, k);
-      auto it = faces_.find(f);
-      if (it->second == 1) {
-        mark_boundary(f, -1);
-        faces_.erase(it);
-      } else {
-        it->second = 1;
-        mark_boundary(f, +1);
-      }
-    }
-  }
-
   // One sweep over the bad tets in index order; true for those removed.
   size_t peel_pass() {
     size_t peeled = 0;
@@ -171,7 +158,7 @@ class WorstTetRepair {
         // face; that corner must have no other tet.
         int apex = 0;
         while (on_boundary[apex]) ++apex;
-        remove = vertex_tets_[q[apex]] == 1;
+        remove = stars_[q[apex]].size() == 1;
       } else if (nb == 2) {
         // Boundary faces opposite corners c and d share the edge of the two
         // other corners; cd must not be a boundary edge.
@@ -181,7 +168,7 @@ class WorstTetRepair {
         remove = boundary_edge_count(q[c], q[d]) == 0;
       }
       if (!remove) continue;
-      remove_tet(t);
+      replace({uint32_t(t)}, {}, {});
       ++peeled;
     }
     return peeled;
@@ -199,14 +186,6 @@ class WorstTetRepair {
   //  - 3-2: the three tets around an interior edge ab of the bad tet,
   //    abcd, abde, abec, become cdea, cdeb (triangle cde across ab).
   // The boundary faces do not change; both tets' regions must agree.
-
-  // The live tets of every vertex, kept up to date by the flips.
-  void build_stars() {
-    stars_.assign(nv_, {});
-    for (size_t t = 0; t < dead_.size(); ++t)
-      if (!dead_[t])
-        for (int k = 0; k < 4; ++k) stars_[mesh_.tets[4 * t + size_t(k)]].push_back(uint32_t(t));
-  }
 
   bool has_vertex(uint32_t t, uint32_t v) const {
     const uint32_t* q = &mesh_.tets[4 * size_t(t)];
@@ -257,7 +236,6 @@ class WorstTetRepair {
       for (int k = 0; k < 4; ++k) {
         std::vector<uint32_t>& star = stars_[q[k]];
         star.erase(std::find(star.begin(), star.end(), t));
-        --vertex_tets_[q[k]];
         const Face f = opposite(q, k);
         touched.emplace_back(f, count_of(f));
         auto it = faces_.find(f);
@@ -271,7 +249,6 @@ class WorstTetRepair {
       if (has_refs) mesh_.tet_refs.push_back(new_regions[i / 4]);
       for (int k = 0; k < 4; ++k) {
         stars_[new_tets[i + size_t(k)]].push_back(t);
-        ++vertex_tets_[new_tets[i + size_t(k)]];
         const Face f = opposite(&new_tets[i], k);
         touched.emplace_back(f, count_of(f));
         ++faces_[f];
@@ -351,7 +328,6 @@ class WorstTetRepair {
   // how many times op changed the mesh.
   template <class Op>
   size_t bad_tet_sweep(Op op) {
-    build_stars();
     size_t changes = 0;
     const size_t nt = dead_.size();
     for (size_t t = 0; t < nt; ++t)
@@ -382,7 +358,7 @@ class WorstTetRepair {
     return false;
   }
 
-  // The link of v in the mesh closed by a vertex kNoTet over its boundary:
+  // The link of v in the mesh closed by kOutsideVertex over its boundary:
   // its vertices and its edges (edge keys), sorted.
   void link(uint32_t v, std::vector<uint32_t>* vertices, std::vector<uint64_t>* edges) const {
     vertices->clear();
@@ -399,10 +375,10 @@ class WorstTetRepair {
       for (int k = 0; k < 4; ++k) {
         if (q[k] == v || !is_boundary(opposite(q, k))) continue;
         // The boundary face v c d closes with the outside vertex.
-        vertices->push_back(kNoTet);
+        vertices->push_back(kOutsideVertex);
         for (int i = 0; i < 3; ++i) {
           const uint32_t w = q[(k + 1 + i) % 4];
-          if (w != v) edges->push_back(edge_key(w, kNoTet));
+          if (w != v) edges->push_back(edge_key(w, kOutsideVertex));
         }
       }
     }
@@ -431,8 +407,8 @@ class WorstTetRepair {
         if (q[k] != a && q[k] != b && is_boundary(opposite(q, k))) {
           // Face a b c on the boundary, c the corner other than q[k].
           const uint32_t c = o[0] == q[k] ? o[1] : o[0];
-          ring_vertices.push_back(kNoTet);
-          ring_edges.push_back(edge_key(c, kNoTet));
+          ring_vertices.push_back(kOutsideVertex);
+          ring_edges.push_back(edge_key(c, kOutsideVertex));
         }
     }
     std::sort(ring_vertices.begin(), ring_vertices.end());
@@ -672,9 +648,8 @@ class WorstTetRepair {
   std::vector<uint8_t> dead_;
   std::unordered_map<Face, int, FaceHash> faces_;     // live tets per face
   std::unordered_map<uint64_t, int> boundary_edges_;  // boundary faces per edge
-  std::vector<uint32_t> vertex_tets_;                 // live tets per vertex
   std::vector<uint32_t> first_, incident_;            // vertex -> live tets
-  std::vector<std::vector<uint32_t>> stars_;          // vertex -> live tets (flips)
+  std::vector<std::vector<uint32_t>> stars_;          // vertex -> live tets, kept current
   std::vector<uint32_t> link_vertices_a_, link_vertices_b_;
   std::vector<uint64_t> link_edges_a_, link_edges_b_;
 };

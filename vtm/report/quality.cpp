@@ -10,6 +10,7 @@
 #include "../../delaunay/predicates.h"
 #include "../domain/aabb_tree.h"
 #include "../util/vec3.h"
+#include "../util/format.h"
 
 namespace vtm {
 
@@ -35,16 +36,6 @@ inline double twice_area(const double* a, const double* b, const double* c) {
   sub(c, a, v);
   cross(u, v, n);
   return norm(n);
-}
-
-std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string format(const char* fmt, ...) {
-  char buf[512];
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  return buf;
 }
 
 // A facet of a tet, keyed by its sorted vertices. `odd` is the parity of the
