@@ -5,6 +5,8 @@
 #   make docs      regenerate the pictures docs/demo-*.svg of the README
 #   make test      install missing Debian packages, build and run every test
 #   make bench     build and run the benchmarks (needs CGAL, the peer)
+#   make python    the Python module into build/python/vtm (PYTHONPATH=build/python;
+#                  `pip install --no-build-isolation ./python` installs it)
 #   make sweep     the CLI on every model of CGAL's demo data, a row each
 #                  (bench/sweep.cpp; options in SWEEP_FLAGS='--only joint --cgal')
 #   make clean
@@ -39,7 +41,7 @@ SWEEP_BIN  := $(BUILD)/bench/sweep
 
 COMPILE = $(CXX) $(VTM_CPPFLAGS) $(CPPFLAGS) $(VTM_CXXFLAGS) $(CXXFLAGS)
 
-.PHONY: all demo docs test bench sweep clean deps tests benches
+.PHONY: all demo docs test bench sweep clean deps tests benches python python-module
 .DEFAULT_GOAL := all
 
 all: $(BUILD)/vtm $(BUILD)/libvtm.a $(BUILD)/examples/mesh_sphere
@@ -86,6 +88,33 @@ $(SWEEP_BIN): $(BUILD)/obj/bench/sweep.o $(BUILD)/libvtm.a
 	@mkdir -p $(@D)
 	$(CXX) $(CXXFLAGS) $(LDFLAGS) $^ -o $@ $(VTM_LDLIBS) $(PEER_LDLIBS)
 
+# The Python module (python/): the engine compiled again as position
+# independent code, with the pybind11 binding, into a package directory
+# build/python/vtm that PYTHONPATH can point at. The system Python.
+PYTHON     ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo python3)
+PY_INCLUDE  = $(shell $(PYTHON) -c "import sysconfig; print(sysconfig.get_paths()['include'])")
+PY_SUFFIX   = $(shell $(PYTHON) -c "import sysconfig; print(sysconfig.get_config_var('EXT_SUFFIX'))")
+PY_SRC     := $(ENGINE_SRC) $(wildcard python/src/*.cpp)
+PY_OBJ     := $(PY_SRC:%.cpp=$(BUILD)/python/obj/%.o)
+PY_MODULE   = $(BUILD)/python/vtm/_vtm$(PY_SUFFIX)
+
+$(BUILD)/python/obj/%.o: %.cpp
+	@mkdir -p $(@D)
+	$(COMPILE) -fPIC -fvisibility=hidden -I$(PY_INCLUDE) -c $< -o $@
+
+$(BUILD)/python/vtm/__init__.py: python/vtm/__init__.py
+	@mkdir -p $(@D)
+	cp $< $@
+
+$(PY_MODULE): $(PY_OBJ)
+	$(CXX) $(CXXFLAGS) $(LDFLAGS) -shared $(PY_OBJ) -o $@ $(VTM_LDLIBS)
+
+python-module: $(PY_MODULE) $(BUILD)/python/vtm/__init__.py
+
+python:
+	@scripts/install-deps --python
+	@$(MAKE) --no-print-directory python-module
+
 deps:
 	@scripts/install-deps
 
@@ -103,11 +132,15 @@ docs: $(BUILD)/vtm
 	$(BUILD)/vtm demo -q -o $(BUILD)/docs/demo.mesh --histogram docs/demo-histogram.svg \
 	  --cutaway docs/demo-cutaway.svg
 
-test: deps
-	@$(MAKE) --no-print-directory tests
-	@VTM_BIN=$(BUILD)/vtm scripts/run-tests $(TEST_BIN)
+# The doctest binaries, then the Python module's pytest suite; one closing
+# line "N passed, N failed" over both.
+test:
+	@scripts/install-deps --test
+	@$(MAKE) --no-print-directory tests python-module
+	@VTM_BIN=$(BUILD)/vtm scripts/run-tests --pytest $(BUILD)/python python/tests $(TEST_BIN)
 
-bench: deps
+bench:
+	@scripts/install-deps --test
 	@$(MAKE) --no-print-directory benches
 	@set -e; for b in $(BENCH_BIN); do echo "== $$b"; $$b; done
 
@@ -117,7 +150,7 @@ bench: deps
 CGAL_DATA  := /usr/share/doc/libcgal-dev/data.tar.gz
 SWEEP_FLAGS ?=
 
-sweep: deps
+sweep:
 	@scripts/install-deps --sweep
 	@$(MAKE) --no-print-directory $(BUILD)/vtm $(SWEEP_BIN)
 	@if [ ! -d $(BUILD)/cgal-data/data/meshes ]; then \
@@ -130,4 +163,4 @@ sweep: deps
 clean:
 	rm -rf $(BUILD) demo.mesh
 
--include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
+-include $(shell find $(BUILD)/obj $(BUILD)/python/obj -name '*.d' 2>/dev/null)

@@ -297,8 +297,8 @@ void mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& T
 //          radius_ratio, min_dihedral (degrees) and region (tet_refs).
 //   .msh   Gmsh MSH 4.1 ASCII (2.2 with WriteOptions::msh22): triangles and
 //          tets, one entity per distinct ref, ref > 0 as physical tag.
-//   .ele   TetGen: path "out.ele" writes out.node, out.ele and out.face,
-//          1-based.
+//   .ele   TetGen: path "out.ele" (or "out.node") writes out.node, out.ele
+//          and out.face, 1-based.
 // Coordinates are printed as %.17g (they read back bitwise equal); the
 // triangles written are mesh.triangles (none when empty).
 // Each file is written next to its destination under a temporary name and

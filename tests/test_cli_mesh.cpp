@@ -82,6 +82,12 @@ TEST_CASE("vtm mesh: a torus to every format, with the report") {
   }
   CHECK(exists(dir + "/out.node"));
   CHECK(exists(dir + "/out.face"));
+  // TetGen users name either file of the set: -o t.node writes the same three.
+  CHECK(run_vtm("mesh " + common + " -q -o " + dir + "/t.node").exit_code == 0);
+  for (const char* ext : {".node", ".ele", ".face"}) {
+    CAPTURE(ext);
+    CHECK(read_file(dir + "/t" + ext) == read_file(dir + "/out" + ext));
+  }
 
   // JSON report.
   const auto j = run_vtm("mesh " + common + " -q --json - -o " + dir + "/d.mesh");

@@ -355,10 +355,11 @@ void write_tetgen(const std::string& base, const TetMesh& m) {
 
 void check_mesh_path(const std::string& path) {
   const std::string ext = text_scan::lower_extension(path);
-  if (ext != ".mesh" && ext != ".vtk" && ext != ".vtu" && ext != ".msh" && ext != ".ele")
+  if (ext != ".mesh" && ext != ".vtk" && ext != ".vtu" && ext != ".msh" && ext != ".ele" &&
+      ext != ".node")
     throw Error(Error::Code::Usage,
                 "unknown output format for " + path +
-                    " (known: .mesh, .vtk, .vtu, .msh, .ele for TetGen .node/.ele/.face)");
+                    " (known: .mesh, .vtk, .vtu, .msh, .ele or .node for TetGen .node/.ele/.face)");
 }
 
 void write_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions& options) {
