@@ -37,6 +37,22 @@ inline vtm::Surface jittered_sphere(uint64_t seed, int levels = 4, double amplit
 
 // The cube [lo, lo + side]^3 split into 6 positively oriented tets around
 // the diagonal from corner 0 to corner 6; no triangles, no refs.
+// The unit cube [0, 1]^3 (make_box, n x n squares a face) without the
+// triangles of its face x = 1: an open surface with one square hole.
+inline vtm::Surface cube_without_face_x1(int n = 4) {
+  const double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+  const vtm::Surface box = vtm::make_box(lo, hi, n);
+  vtm::Surface s;
+  s.points = box.points;
+  for (size_t t = 0; t < box.num_triangles(); ++t) {
+    bool on_face = true;
+    for (int v = 0; v < 3; ++v) on_face = on_face && box.points[3 * box.triangles[3 * t + v]] == 1;
+    if (!on_face)
+      for (int v = 0; v < 3; ++v) s.triangles.push_back(box.triangles[3 * t + v]);
+  }
+  return s;
+}
+
 inline vtm::TetMesh cube_mesh(double lo = 0.0, double side = 1.0) {
   static const int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
                                     {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};

@@ -687,6 +687,42 @@ TEST_CASE("inspect reports welded and dropped vertices; the box ignores dropped 
   CHECK_MESSAGE(has_prefix_in(repairs_of(jj), "reoriented shell 0"), ij.out);
 }
 
+TEST_CASE("inspect --repair: a cube with a face missing, and a box through its floor") {
+  // The cube [-1, 1]^3 without its face z = 1 (two triangles), and a box
+  // [-0.5, 0.5]^2 x [-1.5, -0.5] through its floor: refused by the
+  // validation, seen by the repair as the union, its top closed over.
+  Poly m = cube(-1, 1);
+  m.f.erase(m.f.begin() + 2, m.f.begin() + 4);
+  const Poly box = cube(-0.5, 0.5);
+  const int first = int(m.p.size() / 3);
+  for (size_t i = 0; i < box.p.size(); i += 3) m.add(box.p[i], box.p[i + 1], box.p[i + 2] - 1);
+  for (const auto& f : box.f) m.f.push_back({f[0] + first, f[1] + first, f[2] + first});
+  const std::string dir = vtm_test::temp_dir("inspect_repair");
+  const std::string path = dir + "/open.off";
+  vtm_test::write_file(path, off_text(m));
+  CHECK(run_vtm("inspect " + quoted(path)).exit_code == 65);
+
+  const auto text = run_vtm("inspect --repair " + quoted(path));
+  REQUIRE_MESSAGE(text.exit_code == 0, text.out);
+  CHECK(text_number(text.out, "triangles") == 22);
+  CHECK(text_number(text.out, "pieces") == 2);
+  // Inside the other: the box's top, the cube's floor (its two triangles'
+  // centroids are over the box) and the box's sides' upper halves.
+  CHECK(text_number(text.out, "dropped, inside") >= 4);
+  CHECK(text_number(text.out, "holes spanned") >= 1);
+  CHECK(text_number(text.out, "winding volume") == doctest::Approx(8.5).epsilon(0.05));
+
+  const auto js = run_vtm("inspect --repair --json " + quoted(path));
+  REQUIRE_MESSAGE(js.exit_code == 0, js.out);
+  const Json j = parse_json_object(js.out);
+  CHECK(jnum(j, "triangles") == 22);
+  CHECK(jnum(j, "kept") + jnum(j, "kept_reversed") + jnum(j, "buried") + jnum(j, "outside") == 22);
+  CHECK(jnum(j, "buried") == text_number(text.out, "dropped, inside"));
+  CHECK(jnum(j, "area_kept_percent") < 100);
+  CHECK(jnum(j, "volume") ==
+        doctest::Approx(text_number(text.out, "winding volume")).epsilon(1e-5));
+}
+
 TEST_CASE("inspect: bad input 65 with file and line, missing file 66, bad options 64") {
   const std::string dir = vtm_test::temp_dir("inspect");
   // A non-numeric coordinate on line 5.

@@ -1,5 +1,5 @@
 // `vtm inspect SURFACE [--json] [-n N | -l H] [--feature-angle A | --no-features]
-//               [--allow-self-intersections]`
+//               [--allow-self-intersections] [--repair]`
 //
 // Reads a boundary surface, validates and repairs it, finds its sharp
 // features and builds its local feature size, the same steps (and the same
@@ -7,13 +7,17 @@
 // topology, volume, bounding box, creases (those kept at the scale of a
 // mesh of N vertices or of edge length H, as vtm mesh would judge them, and
 // those dropped), corners, lfs, repairs and the time of each phase; as
-// aligned text, or as one JSON object with --json.
+// aligned text, or as one JSON object with --json. With --repair, instead:
+// what the winding-number repair sees (vtm/domain/repair.h) in a surface
+// that may be open, self-intersecting or non-manifold.
 // Inputs:  SURFACE  an .off, .obj, .stl or .ply triangle surface
 // Output:  on stdout; nothing is written to disk
 // Errors:  64 for a bad option (or unknown extension), 65 for malformed or
 //          invalid data (the message names the file and the line, byte or
 //          element), 66 when the file cannot be read.
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -21,6 +25,7 @@
 
 #include "../../vtm/domain/features.h"
 #include "../../vtm/domain/lfs.h"
+#include "../../vtm/domain/repair.h"
 #include "../../vtm/mesher.h"
 #include "../../vtm/domain/surface_check.h"
 #include "cli.h"
@@ -34,7 +39,8 @@ struct InspectArgs {
   bool json = false;
   double feature_angle = 20.0;  // degrees; 0 turns feature detection off
   bool allow_self_intersections = false;
-  vtm::Options scale;  // vertices / edge_length: the scale features are judged at
+  bool repair = false;  // what --repair would see, instead of the validation
+  vtm::Options scale;   // vertices / edge_length: the scale features are judged at
 };
 
 InspectArgs parse_inspect_args(Args& args) {
@@ -61,6 +67,8 @@ InspectArgs parse_inspect_args(Args& args) {
         throw UsageError{"inspect: -l must be a number > 0"};
     } else if (s == "--allow-self-intersections") {
       a.allow_self_intersections = true;
+    } else if (s == "--repair") {
+      a.repair = true;
     } else if (s.size() > 1 && s[0] == '-') {
       throw UsageError{"inspect: unknown option '" + s + "'"};
     } else if (a.input.empty()) {
@@ -354,8 +362,59 @@ void print_json(const Inspection& r) {
 
 }  // namespace
 
+// ---- --repair ------------------------------------------------------------
+
+// What the winding-number repair sees (vtm/domain/repair.h), as rows of
+// (JSON key, text label, value), printed as text or as one JSON object.
+void print_repair(const std::string& file, const vtm::RepairReport& r, double seconds, bool json) {
+  const double area_kept = r.input_area > 0 ? 100 * r.kept_area / r.input_area : 0;
+  const std::vector<std::array<std::string, 3>> rows = {
+      {"file", "file", json ? json_string(file) : file},
+      {"triangles", "triangles", count(r.input_triangles)},
+      {"welded_vertices", "welded vertices", count(r.welded_vertices)},
+      {"degenerate_triangles", "degenerate triangles", count(r.degenerate_triangles)},
+      {"duplicate_triangles", "repeated triangles", count(r.duplicate_triangles)},
+      {"pieces", "pieces", count(r.pieces)},
+      {"flipped_triangles", "flipped to agree", count(r.flipped_triangles)},
+      {"kept", "kept as boundary", count(r.kept)},
+      {"kept_reversed", "kept, reversed", count(r.kept_reversed)},
+      {"buried", "dropped, inside", count(r.buried)},
+      {"outside", "dropped, outside", count(r.outside)},
+      {"area_kept_percent", "area kept", json ? json_number(area_kept) : fmt("%.2f%%", area_kept)},
+      {"holes", "holes spanned", count(r.holes)},
+      {"hole_edges", "hole edges", count(r.hole_edges)},
+      {"hole_length", "hole length",
+       json ? json_number(r.hole_length) : fmt("%.6g", r.hole_length)},
+      {"nonmanifold_edges", "non-manifold edges", count(r.nonmanifold_edges)},
+      {"volume", "winding volume", json ? json_number(r.volume) : fmt("%.6g", r.volume)},
+      {"oriented_volume", "oriented volume",
+       json ? json_number(r.oriented_volume) : fmt("%.6g", r.oriented_volume)},
+      {"volume_grid", "volume grid", count(size_t(r.grid_cells))},
+      {"seconds", "time", json ? json_number(seconds) : fmt("%.3f s", seconds)},
+  };
+  if (!json) {
+    for (const auto& row : rows) line(row[1].c_str(), row[2]);
+    if (r.volume == 0) line("note", "the winding number is nowhere 1/2 or more: an empty domain");
+    return;
+  }
+  std::string o = "{\n";
+  for (size_t i = 0; i < rows.size(); ++i)
+    o += "  \"" + rows[i][0] + "\": " + rows[i][2] + (i + 1 < rows.size() ? ",\n" : "\n");
+  std::fputs((o + "}\n").c_str(), stdout);
+}
+
 int run_inspect(Args& args) {
   const InspectArgs a = parse_inspect_args(args);
+  if (a.repair) {
+    const auto start = std::chrono::steady_clock::now();
+    const vtm::RepairedBoundary repaired = vtm::repair_boundary(vtm::read_surface(a.input));
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    print_repair(a.input, repaired.report, seconds, a.json);
+    if (std::fflush(stdout) != 0 || std::ferror(stdout))
+      throw vtm::Error(vtm::Error::Code::CannotCreate, "inspect: cannot write to standard output");
+    return kOk;
+  }
   const Inspection r = inspect(a);
   if (a.json) {
     print_json(r);

@@ -220,25 +220,9 @@ struct CheckState {
 // vertices, from s into st; says so in repairs.
 void weld(const Surface& s, CheckState& st, std::vector<std::string>& repairs) {
   const size_t nv_in = s.num_vertices(), nt = s.num_triangles();
-  std::vector<uint32_t> order(nv_in), first(nv_in);
-  std::iota(order.begin(), order.end(), 0u);
   const double* P = s.points.data();
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    for (int k = 0; k < 3; ++k)
-      if (P[3 * a + k] != P[3 * b + k]) return P[3 * a + k] < P[3 * b + k];
-    return a < b;
-  });
   size_t welded = 0;
-  for (size_t i = 0; i < nv_in; ++i) {
-    const uint32_t v = order[i];
-    if (i > 0 && P[3 * v] == P[3 * order[i - 1]] && P[3 * v + 1] == P[3 * order[i - 1] + 1] &&
-        P[3 * v + 2] == P[3 * order[i - 1] + 2]) {
-      first[v] = first[order[i - 1]];
-      ++welded;
-    } else {
-      first[v] = v;
-    }
-  }
+  const std::vector<uint32_t> first = first_copies(s, &welded);
   std::vector<uint32_t> new_id(nv_in, AabbTree::kNone);
   std::vector<uint8_t> used(nv_in, 0);
   for (uint32_t v : s.triangles) used[first[v]] = 1;
@@ -631,6 +615,31 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
   s.points.swap(st.pts);
   s.triangles.swap(st.tri);
   return rep;
+}
+
+std::vector<uint32_t> first_copies(const Surface& s, size_t* welded) {
+  const size_t n = s.num_vertices();
+  std::vector<uint32_t> order(n), first(n);
+  std::iota(order.begin(), order.end(), 0u);
+  const double* P = s.points.data();
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    for (int k = 0; k < 3; ++k)
+      if (P[3 * a + k] != P[3 * b + k]) return P[3 * a + k] < P[3 * b + k];
+    return a < b;
+  });
+  size_t copies = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t v = order[i];
+    if (i > 0 && P[3 * v] == P[3 * order[i - 1]] && P[3 * v + 1] == P[3 * order[i - 1] + 1] &&
+        P[3 * v + 2] == P[3 * order[i - 1] + 2]) {
+      first[v] = first[order[i - 1]];
+      ++copies;
+    } else {
+      first[v] = v;
+    }
+  }
+  if (welded) *welded = copies;
+  return first;
 }
 
 }  // namespace vtm

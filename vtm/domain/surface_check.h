@@ -66,6 +66,11 @@ struct SurfaceReport {
 // Validates and repairs s in place (see above). Throws Error(BadInput).
 SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options = {});
 
+// The weld of exact duplicates: for every vertex, the index of its first
+// copy (the lowest index with the same three coordinates; itself when it
+// has none), and in *welded (if given) how many vertices are later copies.
+std::vector<uint32_t> first_copies(const Surface& s, size_t* welded = nullptr);
+
 // Exact tests used by check_surface, exposed for tests. Points are 3 doubles.
 namespace surface_check_detail {
 // Do the closed triangles (a, b, c) and (d, e, f), which must share no
