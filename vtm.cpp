@@ -17,6 +17,8 @@
 #include "vtm/domain/aabb_tree.cpp"
 #include "vtm/domain/surface_check.cpp"
 #include "vtm/domain/inside.cpp"
+#include "vtm/domain/winding.cpp"
+#include "vtm/domain/repair.cpp"
 // §3.2 setup: sharp features, quadrature samples, local feature size.
 #include "vtm/domain/features.cpp"
 #include "vtm/domain/quadrature.cpp"
