@@ -33,6 +33,7 @@
 #include "vtm/optimise/improve.cpp"
 #include "vtm/optimise/volume_fit.cpp"
 #include "vtm/optimise/worst_tets.cpp"
+#include "vtm/memory_budget.cpp"
 #include "vtm/mesher.cpp"
 // Outputs: quality figures and mesh files.
 #include "vtm/report/quality.cpp"

@@ -91,6 +91,10 @@ struct TetMesh {
   size_t num_tets() const { return tets.size() / 4; }
 };
 
+// 80% of the machine's physical memory, in bytes (the default of
+// Options::max_memory_bytes); SIZE_MAX when the system does not say.
+size_t default_max_memory();
+
 // Everything vtm::mesh can be told. The defaults give a good mesh of the
 // requested size with no other choice.
 struct Options {
@@ -190,11 +194,21 @@ struct Options {
   // fast marching runs). The grid has about 16 nodes per vertex of the
   // budget (at least 48^3), never more than this.
   size_t max_grid_nodes = size_t(1) << 25;
+  // The memory vtm::mesh may use, in bytes. A vertex count whose estimated
+  // peak (about 4 KB per vertex, with the sizing grid and the input) is
+  // above it is refused before anything is allocated for it:
+  // Error(Usage) naming the memory it would need. The budget is checked at
+  // the start, a count that follows from edge_length once the sizing field
+  // gives it.
+  size_t max_memory_bytes = default_max_memory();
   // A user sizing function (relative size at a point, > 0) in place of the
   // automatic field; gradation is then ignored.
   std::function<double(const double* p)> sizing;
-  // Called with progress; returning false cancels (vtm::mesh then throws
-  // Error with code Cancelled).
+  // Called with progress: at the start of each phase (and optimisation
+  // iteration), and within the phases as polls (Progress::poll, at most
+  // every 20 ms, from the calling thread) so that returning false stops the
+  // run within a fraction of a second whatever it is doing: vtm::mesh then
+  // throws Error with code Cancelled.
   std::function<bool(const struct Progress&)> progress;
 };
 
@@ -205,6 +219,9 @@ struct Progress {
   int iteration = 0;    // in "optimise": from 1
   int iterations = 0;   // the cap
   double max_move = 0;  // in "optimise": the largest move / target edge length
+  // A poll within the phase (the fields above as last reported), asking
+  // only whether to go on; false at the start of a phase or iteration.
+  bool poll = false;
 };
 
 // Figures of one run, for reports.
@@ -311,6 +328,11 @@ void write_mesh(const std::string& path, const TetMesh& mesh);
 // Options of write_mesh.
 struct WriteOptions {
   bool msh22 = false;  // .msh: write Gmsh MSH 2.2 ASCII instead of 4.1 ASCII
+  // If set, called every few thousand lines (a few milliseconds apart);
+  // returning true stops the write: the temporary file is removed, a file
+  // already at path is left as it was, and write_mesh throws
+  // Error(Cancelled). For interrupting a long write (Ctrl-C).
+  std::function<bool()> cancelled;
 };
 // Throws Error(Usage) when write_mesh would refuse path's extension; lets a
 // program check an output name before spending the meshing time.

@@ -194,6 +194,7 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
 
   for (size_t u = start(); u < n; ++u) {
     if (u >= fetched_) fetch(u + 1);  // a batch at a time
+    if ((u & 4095) == 0 && interrupt_) interrupt_();
     insert_vertex(uint32_t(u));
     if (options_.check_each_insertion) {
       std::string problem = check(true);

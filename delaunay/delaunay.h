@@ -40,6 +40,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace vtm_delaunay {
@@ -104,6 +105,11 @@ class Delaunay {
   // rebuild_keeps_order). Same result as rebuild(xyz); a non-finite point
   // throws when it is read, leaving the triangulation to be built again.
   void rebuild(const double* xyz, const std::function<void(size_t)>& wait_for);
+  // A function build() and rebuild() call every few thousand insertions
+  // (empty: none). It may throw to abandon the build (to cancel a long
+  // one): the exception passes through, and the triangulation must then be
+  // built again before any other use.
+  void set_interrupt(std::function<void()> interrupt) { interrupt_ = std::move(interrupt); }
   // Whether the next rebuild() keeps the current insertion order, and that
   // order: input indices, the order in which rebuild() reads the points. A
   // streamed rebuild's producer must work from a copy: the kernel reorders
@@ -278,6 +284,7 @@ class Delaunay {
   const double* source_ = nullptr;
   const std::function<void(size_t)>* wait_for_ = nullptr;
   size_t fetched_ = 0;
+  std::function<void()> interrupt_;
 };
 
 template <class F>

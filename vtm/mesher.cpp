@@ -18,8 +18,10 @@
 #include "sizing/sizing_field.h"
 #include "optimise/volume_fit.h"
 #include "optimise/worst_tets.h"
+#include "memory_budget.h"
 #include "mesher.h"
 #include "report/quality.h"
+#include "util/format.h"
 #include "util/vec3.h"
 
 namespace vtm {
@@ -76,16 +78,40 @@ class Clock {
   std::chrono::steady_clock::time_point start_;
 };
 
-void report(const Options& o, const char* phase, int iteration = 0, double move = 0,
-            int total = 0) {
-  if (!o.progress) return;
-  Progress p;
-  p.phase = phase;
-  p.iteration = iteration;
-  p.iterations = total > 0 ? total : o.iterations;
-  p.max_move = move;
-  if (!o.progress(p)) throw Error(Error::Code::Cancelled, "cancelled during " + std::string(phase));
-}
+// The run's progress: each phase reported to the callback as it starts,
+// and the Canceller that asks the callback again within the phases (as
+// polls) so that returning false stops the run soon in any of them.
+class Tracker {
+ public:
+  explicit Tracker(const Options& o)
+      : options_(o),
+        cancel_(o.progress ? std::function<bool()>([this] { return ask(true); })
+                           : std::function<bool()>()) {}
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+
+  void report(const char* phase, int iteration = 0, double move = 0, int total = 0) {
+    progress_.phase = phase;
+    progress_.iteration = iteration;
+    progress_.iterations = total > 0 ? total : options_.iterations;
+    progress_.max_move = move;
+    if (options_.progress && !ask(false))
+      throw Error(Error::Code::Cancelled, "cancelled during " + std::string(phase));
+  }
+  const Canceller* cancel() const { return &cancel_; }
+  const char* phase() const { return progress_.phase; }
+
+ private:
+  bool ask(bool poll) {
+    Progress p = progress_;
+    p.poll = poll;
+    return options_.progress(p);
+  }
+
+  const Options& options_;
+  Progress progress_;
+  Canceller cancel_;
+};
 
 void check_options(const Options& o) {
   if (o.edge_length <= 0 && o.vertices < 4)
@@ -177,12 +203,14 @@ double median_of(std::vector<double> v) {
 
 }  // namespace mesher_detail
 
-std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree) {
+std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree,
+                                  const Canceller* cancel) {
   std::vector<uint8_t> flags(g.num_nodes());
   std::vector<double> xs(size_t(g.n[0]));
   for (int i = 0; i < g.n[0]; ++i) xs[size_t(i)] = g.origin[0] + g.h * i;
   for (int k = 0; k < g.n[2]; ++k)
     for (int j = 0; j < g.n[1]; ++j) {
+      if ((j & 15) == 0) poll(cancel);
       double p[3];
       g.position(0, j, k, p);
       inside_line(tree, 0, p, xs.data(), xs.size(), &flags[g.index(0, j, k)]);
@@ -206,7 +234,8 @@ size_t vertices_for_scale(const SurfaceReport& report, double scale) {
   return n < 1e12 ? size_t(std::ceil(n / 1000)) * 1000 : size_t(1e12);
 }
 
-Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info, bool with_lfs) {
+Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info, bool with_lfs,
+                      const Canceller* cancel) {
   using namespace mesher_detail;
   Domain d;
   d.surface = input;
@@ -214,7 +243,9 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   check.allow_self_intersections = options.allow_self_intersections;
   d.report = check_surface(d.surface, check);
   info.repairs = d.report.repairs;
+  poll(cancel);
   d.tree.build(d.surface);
+  poll(cancel);
   FeatureOptions fo;
   fo.angle_degrees = options.feature_angle;
   fo.scale = feature_scale(d.report, options);
@@ -226,11 +257,13 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   info.crease_candidates = d.features.candidate_edges;
   info.crowded_creases = d.features.crowded_dropped;
   info.crowded_keep_vertices = vertices_for_scale(d.report, d.features.crowded_keep_scale);
+  poll(cancel);
   if (!with_lfs) return d;
   LfsOptions lfs_options;
   lfs_options.feature_angle_degrees = options.feature_angle;
   lfs_options.creases = &d.features.edges;  // the creases as the mesher fits them
   lfs_options.threads = options.threads;
+  lfs_options.cancel = cancel;
   d.lfs.build(d.surface, lfs_options);
   const std::vector<double>& l = d.lfs.sample_lfs();
   info.lfs_min = *std::min_element(l.begin(), l.end());
@@ -239,12 +272,13 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   return d;
 }
 
-SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, MeshInfo& info) {
+SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, MeshInfo& info,
+                        const Canceller* cancel) {
   using namespace mesher_detail;
   const GridSpec grid =
       make_grid(d.report.lo, d.report.hi, std::max(kGridMinNodes, kGridNodesPerVertex * budget),
                 std::max(options.max_grid_nodes, size_t(4 * 4 * 4)));
-  std::vector<uint8_t> flags = inside_flags(grid, d.tree);
+  std::vector<uint8_t> flags = inside_flags(grid, d.tree, cancel);
   for (int k = 0; k < 3; ++k) info.grid[k] = grid.n[k];
   if (!options.sizing && options.gradation == 0) {
     // K = 0: mu = min_s lfs(s) everywhere, a constant; no marching needed.
@@ -260,14 +294,15 @@ SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, 
     BoundarySizes boundary;
     boundary.xyz = d.lfs.samples();
     boundary.lfs = d.lfs.sample_lfs();
-    return sizing_by_fast_marching(grid, boundary, options.gradation, std::move(flags));
+    return sizing_by_fast_marching(grid, boundary, options.gradation, std::move(flags), cancel);
   }
   SizingGrid field;
   field.grid = grid;
   field.inside = std::move(flags);
   field.mu.resize(grid.num_nodes());
   for (int k = 0; k < grid.n[2]; ++k)
-    for (int j = 0; j < grid.n[1]; ++j)
+    for (int j = 0; j < grid.n[1]; ++j) {
+      poll(cancel);
       for (int i = 0; i < grid.n[0]; ++i) {
         double x[3];
         grid.position(i, j, k, x);
@@ -276,6 +311,7 @@ SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, 
           throw Error(Error::Code::Usage, "the sizing function must be finite and > 0");
         field.mu[grid.index(i, j, k)] = float(m);
       }
+    }
   return field;
 }
 
@@ -287,10 +323,32 @@ struct MeshContext {
   const Domain& domain;
   const SizingGrid& field;
   const SizingFunction& mu;
+  Tracker& tracker;
 };
 
+// Refuses a vertex count (and a grid of grid_nodes) that would not fit in
+// options.max_memory_bytes; `what` names what asks for it.
+void check_count_memory(const Options& options, double vertices, double grid_nodes,
+                        size_t triangles, const std::string& what) {
+  MemoryEstimate estimate;
+  estimate.vertices = vertices;
+  estimate.grid_nodes = grid_nodes;
+  estimate.triangles = double(triangles);
+  check_memory(estimate, options, what.c_str());
+}
+
+// The budget's memory, before anything is made: its sizing grid as
+// build_sizing will size it.
+void check_budget_memory(const Options& options, size_t triangles) {
+  const double n = double(options.vertices);
+  const double grid = std::min(std::max(double(kGridMinNodes), double(kGridNodesPerVertex) * n),
+                               double(std::max(options.max_grid_nodes, size_t(64))));
+  check_count_memory(options, n, grid, triangles,
+                     format("the budget of %zu vertices", options.vertices));
+}
+
 // The vertex count: the budget, or what the edge length asks for.
-size_t vertex_count(const Options& options, const SizingGrid& field) {
+size_t vertex_count(const Options& options, const SizingGrid& field, size_t triangles) {
   if (options.edge_length <= 0) return options.vertices;
   const GridSpec& grid = field.grid;
   double mu_min = INFINITY, mass = 0;
@@ -303,6 +361,8 @@ size_t vertex_count(const Options& options, const SizingGrid& field) {
     }
   const double scale = options.edge_length / mu_min;  // edge length = scale * mu
   const double want = kVerticesPerCubicEdge * mass / (scale * scale * scale);
+  check_count_memory(options, want, double(grid.num_nodes()), triangles,
+                     format("the edge length %g (%.3g vertices)", options.edge_length, want));
   if (!(want < 5e8)) throw Error(Error::Code::Usage, "the edge length asks for too many vertices");
   return std::max<size_t>(4, size_t(std::llround(want)));
 }
@@ -361,6 +421,7 @@ OdtBoundary boundary_quadrature(const MeshContext& c, double edge_scale, size_t 
   const QuadratureCounts counts =
       default_quadrature_counts(surface, features, n, boundary_vertices);
   const Quadrature quadrature = make_quadrature(surface, features, counts, c.options.seed);
+  poll(c.tracker.cancel());
   info.surface_samples = quadrature.surface.size();
   info.crease_samples = quadrature.crease.size();
   std::vector<double> crease_segments(6 * features.num_edges());
@@ -427,8 +488,9 @@ void optimise_stages(const MeshContext& c, const std::vector<size_t>& stages, si
   const int stage_iterations = int(stages.size() - 1) * options.refinement_iterations;
   const int final_iterations = options.iterations;
   const int total_iterations = stage_iterations + final_iterations;
-  run.odt.on_iteration = [&options, total_iterations](int iteration, double move) {
-    report(options, "optimise", iteration, move, total_iterations);
+  Tracker& tracker = c.tracker;
+  run.odt.on_iteration = [&tracker, total_iterations](int iteration, double move) {
+    tracker.report("optimise", iteration, move, total_iterations);
     return true;
   };
   std::vector<OdtIteration> record;
@@ -452,6 +514,7 @@ void optimise_stages(const MeshContext& c, const std::vector<size_t>& stages, si
                                                last ? &run.kinds : nullptr, &run.owners);
         record.insert(record.end(), r.begin(), r.end());
         if (!last) {
+          poll(c.tracker.cancel());
           const std::vector<double> sites = refinement_sites(
               run.dt, run.points, c.mu, c.domain.tree, stages[stage + 1] - run.points.size() / 3);
           run.points.insert(run.points.end(), sites.begin(), sites.end());
@@ -478,9 +541,10 @@ TetMesh extract_with_refill(const MeshContext& c, size_t n, Optimisation& run,
   const AabbTree& tree = c.domain.tree;
   const size_t components = c.domain.report.components;
   const int threads = c.options.threads;
+  const Canceller* cancel = c.tracker.cancel();
   ExtractStats extract;
-  TetMesh result =
-      extract_mesh(run.dt, run.points, tree, kKeepDistance, &extract, &source, threads, components);
+  TetMesh result = extract_mesh(run.dt, run.points, tree, kKeepDistance, &extract, &source, threads,
+                                components, cancel);
   for (int round = 0; round < kRefillRounds && !run.kinds.empty() &&
                       double(extract.unused_vertices) > kRefillShare * double(n);
        ++round) {
@@ -498,6 +562,7 @@ TetMesh extract_with_refill(const MeshContext& c, size_t n, Optimisation& run,
         std::min<size_t>(size_t(std::llround(double(extract.unused_vertices) / (1 - again))),
                          most > in_mesh ? most - in_mesh : 0);
     const std::vector<double> sites = refinement_sites(run.dt, run.points, c.mu, tree, wanted);
+    poll(cancel);
     std::vector<double> kept;
     kept.reserve(run.points.size());
     for (size_t v = 0; v < used.size(); ++v)
@@ -522,7 +587,7 @@ TetMesh extract_with_refill(const MeshContext& c, size_t n, Optimisation& run,
     info.refilled_vertices += sites.size() / 3;
     extract = ExtractStats();
     result = extract_mesh(run.dt, run.points, tree, kKeepDistance, &extract, &source, threads,
-                          components);
+                          components, cancel);
   }
   info.dropped_vertices = extract.unused_vertices;
   info.islands_dropped = extract.islands_dropped;
@@ -535,15 +600,22 @@ void improve_stage(const MeshContext& c, const std::vector<uint32_t>& source,
                    const std::vector<uint8_t>& kinds, TetMesh& result, MeshInfo& info) {
   const AabbTree& tree = c.domain.tree;
   std::vector<VertexFreedom> freedom = improvement_freedom(result, source, kinds);
-  const ImproveStats is = improve_mesh(result, freedom, &tree);
+  ImproveOptions io;
+  io.cancel = c.tracker.cancel();
+  poll(io.cancel);
+  const ImproveStats is = improve_mesh(result, freedom, &tree, io);
   info.improve_flips = is.flips;
   info.improve_moves = is.moves;
   // The boundary's volume: surface vertices off the surface by the chord
   // gap of their triangles.
+  poll(io.cancel);
   info.volume_moves = fit_boundary_volume(result, freedom, tree);
+  poll(io.cancel);
   // The quality floor: the bad tets left, peeled off the boundary, flipped,
   // smoothed by their worst tet or, last, their short edges collapsed.
-  const WorstTetStats ws = repair_worst_tets(result, freedom, &tree);
+  WorstTetOptions wo;
+  wo.cancel = io.cancel;
+  const WorstTetStats ws = repair_worst_tets(result, freedom, &tree, wo);
   info.bad_tets_before = ws.bad_before;
   info.bad_tets_after = ws.bad_after;
   info.peeled_tets = ws.peeled;
@@ -564,28 +636,33 @@ TetMesh mesh_at_count(const MeshContext& c, size_t& n, MeshInfo& info, Clock& cl
 
   // §3.4: initial sites by error diffusion; with refinement (§3.6) only a
   // fraction of the budget at first.
-  report(options, "sampling");
+  const Canceller* cancel = c.tracker.cancel();
+  c.tracker.report("sampling");
   const bool refine = options.refinement == Options::Refinement::always ||
                       (options.refinement == Options::Refinement::automatic &&
                        (features.num_edges() > 0 || !features.corners.empty()));
   info.refinement = refine;
   const std::vector<size_t> stages = refinement_stages(options, refine, n);
   Optimisation run;
-  run.points = initial_sampling(c.field, stages.front(), options.seed,
-                                [&tree](const double* p) { return inside(tree, p); });
+  run.points = initial_sampling(
+      c.field, stages.front(), options.seed, [&tree](const double* p) { return inside(tree, p); },
+      cancel);
   const double edge_scale = budget_edge_scale(c.field, n);
+  poll(cancel);
   run.boundary = boundary_quadrature(c, edge_scale, n, info);
   clock.lap("sampling");
 
   // §3.5: the minimisation.
   run.odt = odt_options(options, edge_scale);
+  run.odt.cancel = cancel;
+  run.dt.set_interrupt([cancel] { cancel->poll(); });
   info.edge_scale = edge_scale;
   optimise_stages(c, stages, n, run, info);
   clock.lap("optimise");
 
   // §3.6: the slivers ODT leaves, moved away vertex by vertex.
   if (options.sliver_removal && !run.kinds.empty()) {
-    report(options, "slivers");
+    c.tracker.report("slivers");
     SliverOptions so;
     so.seed = options.seed;
     so.threads = run.odt.mu_thread_safe ? options.threads : 1;
@@ -598,46 +675,44 @@ TetMesh mesh_at_count(const MeshContext& c, size_t& n, MeshInfo& info, Clock& cl
   }
 
   // §3.7: the inside tets, the budget kept.
-  report(options, "extract");
+  c.tracker.report("extract");
   std::vector<uint32_t> source;
   TetMesh result = extract_with_refill(c, n, run, source, info);
   clock.lap("extract");
 
   if (options.improvement) {
-    report(options, "improve");
+    c.tracker.report("improve");
     improve_stage(c, source, run.kinds, result, info);
     clock.lap("improve");
   }
   return result;
 }
 
-}  // namespace mesher_detail
-
-TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
-  using namespace mesher_detail;
-  check_options(options);
+// vtm::mesh after the checks of its options.
+TetMesh mesh_checked(const Surface& input, const Options& options, MeshInfo* info_out,
+                     Tracker& tracker) {
   MeshInfo info;
   Clock clock;
 
   // §3.1-3.2: the input boundary, validated and repaired; its sharp
   // features and local feature size.
-  report(options, "surface");
+  tracker.report("surface");
   // A uniform field (K = 0) is a constant whatever the lfs: skip it.
-  const Domain domain =
-      prepare_domain(input, options, info, options.sizing || options.gradation > 0);
+  const Domain domain = prepare_domain(input, options, info,
+                                       options.sizing || options.gradation > 0, tracker.cancel());
   clock.lap("surface");
 
   // §3.3: the sizing field on a grid, by fast marching from the boundary.
-  report(options, "sizing");
+  tracker.report("sizing");
   const size_t budget_guess = options.edge_length > 0 ? size_t(1) << 16 : options.vertices;
-  const SizingGrid field = build_sizing(domain, options, budget_guess, info);
+  const SizingGrid field = build_sizing(domain, options, budget_guess, info, tracker.cancel());
   const SizingFunction mu =
       options.sizing ? SizingFunction(options.sizing)
                      : SizingFunction([&field](const double* p) { return field.eval(p); });
   clock.lap("sizing");
 
-  const MeshContext context{options, domain, field, mu};
-  const size_t wanted = vertex_count(options, field);
+  const MeshContext context{options, domain, field, mu, tracker};
+  const size_t wanted = vertex_count(options, field, domain.surface.num_triangles());
   const MeshInfo before = info;
   size_t n = wanted;
   TetMesh result = mesh_at_count(context, n, info, clock);
@@ -653,6 +728,7 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
        ++retry) {
     MeshInfo again = before;
     asked = sites = size_t(std::llround(double(sites) * double(wanted) / double(count)));
+    poll(tracker.cancel());
     TetMesh other = mesh_at_count(context, sites, again, clock);
     count = other.num_vertices();
     again.sites = sites;
@@ -662,10 +738,27 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
     }
     info.budget_retries = retry;
   }
+  poll(tracker.cancel());
   info.warnings = result_warnings(result, domain.report, info.sites, info.edge_scale);
   info.seconds = clock.seconds();
   if (info_out) *info_out = std::move(info);
   return result;
+}
+
+}  // namespace mesher_detail
+
+TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
+  using namespace mesher_detail;
+  check_options(options);
+  if (options.edge_length <= 0) check_budget_memory(options, input.num_triangles());
+  Tracker tracker(options);
+  try {
+    return mesh_checked(input, options, info_out, tracker);
+  } catch (const Error& e) {
+    // The polls say only "cancelled": name the phase.
+    if (e.code() != Error::Code::Cancelled || std::string(e.what()) != "cancelled") throw;
+    throw Error(Error::Code::Cancelled, "cancelled during " + std::string(tracker.phase()));
+  }
 }
 
 }  // namespace vtm

@@ -8,6 +8,7 @@
 #include "domain/lfs.h"
 #include "sizing/sizing_field.h"
 #include "domain/surface_check.h"
+#include "util/cancel.h"
 
 namespace vtm {
 
@@ -23,9 +24,10 @@ struct Domain {
 // Validates and repairs the surface, finds its features and builds the lfs
 // (unless with_lfs is false: then domain.lfs stays empty and info's lfs
 // figures 0). Fills info's repairs, crease/corner counts and lfs figures.
+// cancel, if given, is polled between the steps and in the lfs (may throw).
 // Errors: Error(BadInput) naming the first offending element.
 Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info,
-                      bool with_lfs = true);
+                      bool with_lfs = true, const Canceller* cancel = nullptr);
 
 // The scale at which sharp features are judged (FeatureOptions::scale):
 // options.edge_length when set, else the edge length of a uniform mesh of
@@ -38,13 +40,14 @@ size_t vertices_for_scale(const SurfaceReport& report, double scale);
 
 // Inside flags of every node of grid g (1 inside the domain), by exact ray
 // parity along the grid's x-lines (inside_line).
-std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree);
+std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree,
+                                  const Canceller* cancel = nullptr);
 
 // The sizing field on a grid sized for `budget` vertices: fast marching
 // from the lfs samples with options.gradation, or options.sizing sampled at
 // the nodes; with gradation 0 the constant min lfs (1 if domain.lfs is
 // empty). Fills info.grid.
-SizingGrid build_sizing(const Domain& domain, const Options& options, size_t budget,
-                        MeshInfo& info);
+SizingGrid build_sizing(const Domain& domain, const Options& options, size_t budget, MeshInfo& info,
+                        const Canceller* cancel = nullptr);
 
 }  // namespace vtm

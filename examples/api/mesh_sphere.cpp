@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
     options.vertices = 2000;
     options.gradation = 1.0;
     options.progress = [](const vtm::Progress& p) {
-      if (p.iteration == p.iterations) std::printf("  %s: done\n", p.phase);
+      if (!p.poll && p.iteration == p.iterations) std::printf("  %s: done\n", p.phase);
       return true;  // false would cancel: vtm::mesh then throws Error(Cancelled)
     };
 

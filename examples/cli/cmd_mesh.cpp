@@ -10,6 +10,7 @@
 #include "../../vtm/io/atomic_file.h"
 #include "../../vtm/report/quality.h"
 #include "cli.h"
+#include "interrupt.h"
 
 namespace vtm_cli {
 
@@ -55,6 +56,8 @@ const char* kMeshHelp =
     "  --threads T            threads of the parallel passes (default 0: all\n"
     "                         cores, at most 8; the mesh does not depend on it)\n"
     "  --max-grid-nodes M     memory cap of the sizing grid (default 33554432 nodes)\n"
+    "  --max-memory GB        refuse a vertex count whose estimated memory (about\n"
+    "                         4 KB per vertex) exceeds GB (default: 80% of RAM)\n"
     "  --allow-self-intersections\n"
     "                         mesh a self-intersecting surface at your own risk\n"
     "  --msh22                write Gmsh MSH 2.2 instead of 4.1\n"
@@ -66,10 +69,15 @@ bool is_terminal(FILE* f) { return isatty(fileno(f)) != 0; }
 }  // namespace
 
 int mesh_and_report(const vtm::Surface& surface, const std::string& name, const MeshRun& run) {
+  install_interrupt_handlers();
   vtm::Options options = run.options;
   const bool progress_line = !run.quiet && is_terminal(stderr);
+  // Always a callback: it is how a signal stops the library.
+  options.progress = [](const vtm::Progress&) { return !interrupted(); };
   if (progress_line || run.verbose) {
     options.progress = [&](const vtm::Progress& p) {
+      if (interrupted()) return false;
+      if (p.poll) return true;
       if (std::strcmp(p.phase, "optimise") == 0) {
         if (progress_line)
           std::fprintf(stderr, "\r  optimise: iteration %d / %d, max move %.2e  ", p.iteration,
@@ -84,7 +92,11 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
     };
   }
   vtm::MeshInfo info;
-  vtm::TetMesh mesh = vtm::mesh(surface, options, &info);
+  vtm::TetMesh mesh;
+  {
+    const Cancellable scope;
+    mesh = vtm::mesh(surface, options, &info);
+  }
   if (progress_line) std::fprintf(stderr, "\r%60s\r", "");
 
   double t_write = 0;
@@ -92,6 +104,8 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
     const double t1 = now_seconds();
     vtm::WriteOptions w;
     w.msh22 = run.msh22;
+    w.cancelled = interrupted;
+    const Cancellable scope;
     vtm::write_mesh(run.output, mesh, w);
     t_write = now_seconds() - t1;
   }
@@ -184,12 +198,16 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
     if (run.json == "-") {
       std::fputs(json.c_str(), stdout);
     } else {
+      const Cancellable scope;
       vtm::AtomicFile file(run.json);
       std::fputs(json.c_str(), file.stream());
       file.commit();
     }
   }
-  write_pictures(run.pictures, mesh, report);
+  {
+    const Cancellable scope;
+    write_pictures(run.pictures, mesh, report);
+  }
   return report.problems.empty() ? kOk : kSoftware;
 }
 
@@ -225,6 +243,10 @@ int run_mesh(Args& args) {
       if (!(run.options.tolerance >= 0)) throw UsageError{a + " must be >= 0"};
     } else if (a == "--max-grid-nodes") {
       run.options.max_grid_nodes = size_t(args.integer(a, 64, 2000000000LL));
+    } else if (a == "--max-memory") {
+      const double gb = args.number(a);
+      if (!(gb > 0 && gb < 1e9)) throw UsageError{a + " must be a number of GB in (0, 1e9)"};
+      run.options.max_memory_bytes = size_t(gb * 1e9);
     } else if (a == "--refinement") {
       run.options.refinement = vtm::Options::Refinement::always;
     } else if (a == "--no-refinement") {

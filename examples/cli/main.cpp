@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "cli.h"
+#include "interrupt.h"
 
 namespace vtm_cli {
 
@@ -39,7 +40,8 @@ const char* kHelp =
     "  --version      the version\n"
     "\n"
     "exit codes: 0 ok, 64 usage, 65 bad input data, 66 cannot open input,\n"
-    "            70 internal error, 73 cannot create output\n";
+    "            70 internal error, 73 cannot create output, 130 / 143 interrupted\n"
+    "            by SIGINT / SIGTERM (mesh, demo: no partial output is left)\n";
 
 }  // namespace
 
@@ -102,6 +104,10 @@ int main(int argc, char** argv) {
     std::cerr << "vtm: " << e.message << "\n(run 'vtm --help' for usage)\n";
     return kUsage;
   } catch (const vtm::Error& e) {
+    if (e.code() == vtm::Error::Code::Cancelled && interrupted()) {
+      std::cerr << "vtm: interrupted: " << e.what() << "\n";
+      return interrupt_exit_code();
+    }
     std::cerr << "vtm: " << e.what() << "\n";
     return int(e.code());
   } catch (const std::bad_alloc&) {

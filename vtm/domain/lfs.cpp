@@ -10,6 +10,7 @@
 #include <string>
 
 #include "features.h"
+#include "../util/format.h"
 #include "../util/parallel.h"
 #include "../util/vec3.h"
 
@@ -21,6 +22,9 @@ using vtm_delaunay::kInfinite;
 using vtm_delaunay::kNone;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Memory per control sample: its point, the Delaunay (about 6.5 tets per
+// point), poles and lfs values; for the error message only.
+constexpr double kBytesPerControlSample = 400;
 
 using vec3::cross;
 using vec3::dot;
@@ -274,6 +278,87 @@ double jitter(uint64_t salt, uint64_t e, uint64_t i) {
   return double(z >> 11) * 0x1.0p-53 * 0.5 - 0.25;
 }
 
+// The spacing of edge e: the finer of its sides' (kInf = none).
+double edge_spacing(const EdgeAdjacency& adj, const std::vector<double>& spacing, size_t e) {
+  double h = spacing[adj.edge_faces[2 * e]];
+  if (adj.edge_faces[2 * e + 1] != kNoFace) h = std::min(h, spacing[adj.edge_faces[2 * e + 1]]);
+  return h;
+}
+
+// An upper bound of the samples make_control_samples would add for these
+// spacings (in double: a bad coordinate can make it astronomic), and the
+// triangle adding the most (its edges' samples counted on both sides).
+double projected_samples(const Surface& s, const EdgeAdjacency& adj,
+                         const std::vector<double>& spacing, size_t& worst) {
+  std::vector<double> per_face(s.num_triangles(), 0.0);
+  double total = 0;
+  for (size_t e = 0; e < adj.num_edges(); ++e) {
+    const double h = edge_spacing(adj, spacing, e);
+    if (h == kInf) continue;
+    const double k = std::ceil(vec3::distance(&s.points[3 * size_t(adj.edges[2 * e])],
+                                              &s.points[3 * size_t(adj.edges[2 * e + 1])]) /
+                               h);
+    total += k;
+    for (int side = 0; side < 2; ++side)
+      if (adj.edge_faces[2 * e + side] != kNoFace) per_face[adj.edge_faces[2 * e + side]] += k;
+  }
+  auto P = [&](uint32_t v) { return &s.points[3 * size_t(v)]; };
+  for (size_t f = 0; f < s.num_triangles(); ++f) {
+    if (spacing[f] == kInf) continue;
+    const uint32_t* tv = &s.triangles[3 * f];
+    double n[3], u[3], w[3];
+    vec3::sub(P(tv[1]), P(tv[0]), u);
+    vec3::sub(P(tv[2]), P(tv[0]), w);
+    cross(u, w, n);
+    const double base =
+        std::max({vec3::distance(P(tv[0]), P(tv[1])), vec3::distance(P(tv[1]), P(tv[2])),
+                  vec3::distance(P(tv[2]), P(tv[0]))});
+    // Rows times pieces per row is at most (height / h + 1)(base / h + 1),
+    // and height * base is |n|, twice the area.
+    const double h = spacing[f];
+    const double inside = vec3::norm(n) / (h * h) + 2 * base / h + 1;
+    total += inside;
+    per_face[f] += inside;
+  }
+  worst = size_t(std::max_element(per_face.begin(), per_face.end()) - per_face.begin());
+  return total;
+}
+
+// Error(BadInput) for a sampling over the cap: says how many samples, how
+// much memory, and which triangle asks for them, against the median edge.
+[[noreturn]] void refuse_samples(const Surface& s, const EdgeAdjacency& adj, double projected,
+                                 size_t cap, size_t worst) {
+  std::vector<double> lengths(adj.num_edges());
+  for (size_t e = 0; e < adj.num_edges(); ++e)
+    lengths[e] = vec3::distance(&s.points[3 * size_t(adj.edges[2 * e])],
+                                &s.points[3 * size_t(adj.edges[2 * e + 1])]);
+  std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+  const double median = lengths.empty() ? 0 : lengths[lengths.size() / 2];
+  const uint32_t* tv = &s.triangles[3 * worst];
+  double longest = 0;
+  uint32_t far = tv[0];  // the corner farthest from the others
+  double far_sum = -1;
+  for (int k = 0; k < 3; ++k) {
+    const double* p = &s.points[3 * size_t(tv[k])];
+    const double d1 = vec3::distance(p, &s.points[3 * size_t(tv[(k + 1) % 3])]);
+    const double d2 = vec3::distance(p, &s.points[3 * size_t(tv[(k + 2) % 3])]);
+    longest = std::max(longest, d1);
+    if (d1 + d2 > far_sum) {
+      far_sum = d1 + d2;
+      far = tv[k];
+    }
+  }
+  const double* p = &s.points[3 * size_t(far)];
+  throw Error(Error::Code::BadInput,
+              format("local feature size: the surface would need about %.3g control samples "
+                     "(about %.3g GB), more than the cap of %zu: its triangles differ too much "
+                     "in size (triangle %zu has an edge of length %.6g, the median edge is "
+                     "%.6g); is a coordinate wrong? (vertex %u of that triangle is at "
+                     "%.17g %.17g %.17g)",
+                     projected, projected * kBytesPerControlSample * 1e-9, cap, worst, longest,
+                     median, far, p[0], p[1], p[2]));
+}
+
 void make_control_samples(const Surface& s, const EdgeAdjacency& adj,
                           const std::vector<double>& spacing, ControlSamples& out) {
   const size_t ne = adj.num_edges(), nt = s.num_triangles();
@@ -284,8 +369,7 @@ void make_control_samples(const Surface& s, const EdgeAdjacency& adj,
   out.edge_begin.resize(ne + 1);
   for (size_t e = 0; e < ne; ++e) {
     out.edge_begin[e] = out.xyz.size() / 3;
-    double h = spacing[adj.edge_faces[2 * e]];
-    if (adj.edge_faces[2 * e + 1] != kNoFace) h = std::min(h, spacing[adj.edge_faces[2 * e + 1]]);
+    const double h = edge_spacing(adj, spacing, e);
     if (h == kInf) continue;
     const double* a = P(adj.edges[2 * e]);
     const double* b = P(adj.edges[2 * e + 1]);
@@ -532,7 +616,13 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
   ControlSamples cs;
   std::vector<double> values;
   rounds_ = 0;
+  if (options.cancel) control_.set_interrupt([c = options.cancel] { c->poll(); });
   for (int round = 0;; ++round) {
+    poll(options.cancel);
+    size_t worst = 0;
+    const double projected = projected_samples(s, adj, spacing, worst);
+    if (!(projected <= double(options.max_control_samples)))
+      refuse_samples(s, adj, projected, options.max_control_samples, worst);
     make_control_samples(s, adj, spacing, cs);
     const size_t n = cs.xyz.size() / 3;
     try {
@@ -540,9 +630,11 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
     } catch (const vtm_delaunay::Error& e) {
       throw Error(Error::Code::BadInput, std::string("local feature size: ") + e.what());
     }
+    poll(options.cancel);
     poles_ = sheets ? compute_poles(control_, cs.xyz.data(),
                                     [&](const uint32_t* v) { return sheets->keep(v, cs); })
                     : compute_poles(control_, cs.xyz.data());
+    poll(options.cancel);
     tree_.reset(new Tree(poles_.data(), poles_.size() / 3));
     sample_lfs_.resize(n);
     evaluate(cs.xyz.data(), n, sample_lfs_.data(), options.threads);
@@ -571,6 +663,7 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
     }
     if (!changed) break;
   }
+  control_.set_interrupt(nullptr);  // the Canceller lives no longer than the build
   samples_.swap(cs.xyz);
 }
 

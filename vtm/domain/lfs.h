@@ -12,6 +12,7 @@
 
 #include "../../delaunay/delaunay.h"
 #include "../../vtm.h"
+#include "../util/cancel.h"
 
 namespace vtm {
 
@@ -38,9 +39,16 @@ struct LfsOptions {
   // control mesh near sharp creases, where lfs tends to zero and no finite
   // sampling converges. About max_samples samples at most, plus the vertices.
   size_t max_samples = 500000;
+  // The cap of the control samples of any round, beyond the vertices, as
+  // bounded before they are made: surfaces that need more (one triangle
+  // 10^6 times longer than the rest: a wrong coordinate) get Error(BadInput)
+  // instead of taking the machine's memory. Fat triangles at the spacing
+  // floor need about 4 * max_samples.
+  size_t max_control_samples = 10 * max_samples;
   // Threads for the lfs queries of the control samples (0: the hardware's);
   // the result does not depend on it.
   int threads = 0;
+  const Canceller* cancel = nullptr;  // polled in the long steps (may throw)
 };
 
 // The local feature size of a surface. Built once, then queried (const,
@@ -91,7 +99,9 @@ class LocalFeatureSize {
   //          side, not zero at its edges, and a thin plate its thickness.
   //          Deterministic.
   // Errors:  throws Error(BadInput) for a surface with fewer than 4
-  //          non-coplanar points or non-finite coordinates.
+  //          non-coplanar points or non-finite coordinates, or one that
+  //          needs more than options.max_control_samples samples (naming
+  //          the triangle that asks for the most, and the memory).
   // Complexity: O(n log n) per round in the number n of control samples.
   void build(const Surface& s, const LfsOptions& options = {});
 

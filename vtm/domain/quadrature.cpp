@@ -30,10 +30,7 @@ double triangle_area(const double* a, const double* b, const double* c) {
   return 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
 }
 
-double distance(const double* a, const double* b) {
-  const double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-  return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-}
+using vec3::distance;
 
 // Places m stratified samples in triangle abc, appending to out.
 // The triangle is cut into k^2 similar cells (k = ceil(sqrt(m))) on the
@@ -96,8 +93,11 @@ QuadratureCounts default_quadrature_counts(const Surface& s, const Features& fea
   for (size_t e = 0; e < features.num_edges(); ++e)
     length +=
         distance(&s.points[3 * features.edges[2 * e]], &s.points[3 * features.edges[2 * e + 1]]);
+  // At most as many as on the surface: only a needle (creases much longer
+  // than the surface is wide, e.g. one far vertex) would ask for more.
   if (area > 0 && length > 0)
-    counts.crease = size_t(std::ceil(length * std::sqrt(double(counts.surface) / area)));
+    counts.crease = size_t(std::min(double(counts.surface),
+                                    std::ceil(length * std::sqrt(double(counts.surface) / area))));
   return counts;
 }
 

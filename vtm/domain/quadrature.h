@@ -53,7 +53,8 @@ struct QuadratureCounts {
 //          0 if unknown), up to kMaxSurfaceSamples. crease = ceil(L / h) where L is the total
 //          crease length and h = sqrt(A / surface) the mean spacing of the
 //          surface samples over the area A: creases are sampled at the same
-//          spacing as the surface, i.e. in proportion to L / sqrt(A).
+//          spacing as the surface, i.e. in proportion to L / sqrt(A); at
+//          most surface (a needle-like surface would ask for more).
 QuadratureCounts default_quadrature_counts(const Surface& s, const Features& features,
                                            size_t budget, double boundary_vertices = 0);
 

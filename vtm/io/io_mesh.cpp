@@ -3,10 +3,12 @@
 // .node/.ele/.face. Every file goes through AtomicFile; coordinates are
 // printed with %.17g so they read back bitwise equal.
 #include <algorithm>
+#include <cstdarg>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -20,6 +22,28 @@ namespace vtm {
 
 // A named namespace: vtm.cpp is one translation unit.
 namespace io_mesh_detail {
+
+// A stream being written: printf, and every kCallsPerCheck calls (lines,
+// mostly: a few milliseconds) the cancel callback, which stops the write by
+// throwing Error(Cancelled); the AtomicFile then removes the temporary.
+class Output {
+ public:
+  Output(FILE* f, const std::function<bool()>& cancelled) : f_(f), cancelled_(cancelled) {}
+  void print(const char* fmt, ...) __attribute__((format(printf, 2, 3))) {
+    va_list args;
+    va_start(args, fmt);
+    std::vfprintf(f_, fmt, args);
+    va_end(args);
+    if (++calls_ % kCallsPerCheck == 0 && cancelled_ && cancelled_())
+      throw Error(Error::Code::Cancelled, "cancelled while writing the mesh");
+  }
+
+ private:
+  static constexpr size_t kCallsPerCheck = 4096;
+  FILE* f_;
+  const std::function<bool()>& cancelled_;
+  size_t calls_ = 0;
+};
 
 // Refuses meshes the writers would index out of bounds with.
 void check_writable(const std::string& path, const TetMesh& m) {
@@ -54,23 +78,22 @@ inline int tri_ref(const TetMesh& m, size_t t) {
 }
 
 // Medit .mesh, MeshVersionFormatted 2 (double precision), 1-based indices.
-void write_medit(FILE* f, const TetMesh& m) {
-  std::fprintf(f, "MeshVersionFormatted 2\nDimension 3\n\nVertices\n%zu\n", m.num_vertices());
+void write_medit(Output& f, const TetMesh& m) {
+  f.print("MeshVersionFormatted 2\nDimension 3\n\nVertices\n%zu\n", m.num_vertices());
   for (size_t i = 0; i < m.num_vertices(); ++i)
-    std::fprintf(f, "%.17g %.17g %.17g 0\n", m.points[3 * i], m.points[3 * i + 1],
-                 m.points[3 * i + 2]);
+    f.print("%.17g %.17g %.17g 0\n", m.points[3 * i], m.points[3 * i + 1], m.points[3 * i + 2]);
   const size_t nt = m.triangles.size() / 3;
   if (nt > 0) {
-    std::fprintf(f, "\nTriangles\n%zu\n", nt);
+    f.print("\nTriangles\n%zu\n", nt);
     for (size_t i = 0; i < nt; ++i)
-      std::fprintf(f, "%u %u %u %d\n", m.triangles[3 * i] + 1, m.triangles[3 * i + 1] + 1,
-                   m.triangles[3 * i + 2] + 1, tri_ref(m, i));
+      f.print("%u %u %u %d\n", m.triangles[3 * i] + 1, m.triangles[3 * i + 1] + 1,
+              m.triangles[3 * i + 2] + 1, tri_ref(m, i));
   }
-  std::fprintf(f, "\nTetrahedra\n%zu\n", m.num_tets());
+  f.print("\nTetrahedra\n%zu\n", m.num_tets());
   for (size_t i = 0; i < m.num_tets(); ++i)
-    std::fprintf(f, "%u %u %u %u %d\n", m.tets[4 * i] + 1, m.tets[4 * i + 1] + 1,
-                 m.tets[4 * i + 2] + 1, m.tets[4 * i + 3] + 1, tet_ref(m, i));
-  std::fprintf(f, "\nEnd\n");
+    f.print("%u %u %u %u %d\n", m.tets[4 * i] + 1, m.tets[4 * i + 1] + 1, m.tets[4 * i + 2] + 1,
+            m.tets[4 * i + 3] + 1, tet_ref(m, i));
+  f.print("\nEnd\n");
 }
 
 // Per-tet cell data of the VTK files.
@@ -93,72 +116,66 @@ CellQuality cell_quality(const TetMesh& m) {
 
 // VTK legacy ASCII unstructured grid: tets only (cell type 10), 0-based,
 // cell data radius_ratio, min_dihedral (degrees) and region (tet_refs).
-void write_vtk(FILE* f, const TetMesh& m) {
+void write_vtk(Output& f, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets();
-  std::fprintf(
-      f, "# vtk DataFile Version 3.0\nvtm tetrahedral mesh\nASCII\nDATASET UNSTRUCTURED_GRID\n");
-  std::fprintf(f, "POINTS %zu double\n", nv);
+  f.print("# vtk DataFile Version 3.0\nvtm tetrahedral mesh\nASCII\nDATASET UNSTRUCTURED_GRID\n");
+  f.print("POINTS %zu double\n", nv);
   for (size_t i = 0; i < nv; ++i)
-    std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1],
-                 m.points[3 * i + 2]);
-  std::fprintf(f, "CELLS %zu %zu\n", nt, 5 * nt);
+    f.print("%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1], m.points[3 * i + 2]);
+  f.print("CELLS %zu %zu\n", nt, 5 * nt);
   for (size_t t = 0; t < nt; ++t)
-    std::fprintf(f, "4 %u %u %u %u\n", m.tets[4 * t], m.tets[4 * t + 1], m.tets[4 * t + 2],
-                 m.tets[4 * t + 3]);
-  std::fprintf(f, "CELL_TYPES %zu\n", nt);
-  for (size_t t = 0; t < nt; ++t) std::fputs("10\n", f);
+    f.print("4 %u %u %u %u\n", m.tets[4 * t], m.tets[4 * t + 1], m.tets[4 * t + 2],
+            m.tets[4 * t + 3]);
+  f.print("CELL_TYPES %zu\n", nt);
+  for (size_t t = 0; t < nt; ++t) f.print("10\n");
   const CellQuality q = cell_quality(m);
-  std::fprintf(f, "CELL_DATA %zu\nSCALARS radius_ratio double 1\nLOOKUP_TABLE default\n", nt);
-  for (double x : q.radius_ratio) std::fprintf(f, "%.17g\n", x);
-  std::fprintf(f, "SCALARS min_dihedral double 1\nLOOKUP_TABLE default\n");
-  for (double x : q.min_dihedral) std::fprintf(f, "%.17g\n", x);
-  std::fprintf(f, "SCALARS region int 1\nLOOKUP_TABLE default\n");
-  for (size_t t = 0; t < nt; ++t) std::fprintf(f, "%d\n", tet_ref(m, t));
+  f.print("CELL_DATA %zu\nSCALARS radius_ratio double 1\nLOOKUP_TABLE default\n", nt);
+  for (double x : q.radius_ratio) f.print("%.17g\n", x);
+  f.print("SCALARS min_dihedral double 1\nLOOKUP_TABLE default\n");
+  for (double x : q.min_dihedral) f.print("%.17g\n", x);
+  f.print("SCALARS region int 1\nLOOKUP_TABLE default\n");
+  for (size_t t = 0; t < nt; ++t) f.print("%d\n", tet_ref(m, t));
 }
 
 // VTK XML unstructured grid (.vtu), ASCII data arrays, same content as .vtk.
-void write_vtu(FILE* f, const TetMesh& m) {
+void write_vtu(Output& f, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets();
-  std::fprintf(f,
-               "<?xml version=\"1.0\"?>\n"
-               "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-               "  <UnstructuredGrid>\n"
-               "    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n"
-               "      <Points>\n"
-               "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
-               nv, nt);
+  f.print(
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      "  <UnstructuredGrid>\n"
+      "    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n"
+      "      <Points>\n"
+      "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+      nv, nt);
   for (size_t i = 0; i < nv; ++i)
-    std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1],
-                 m.points[3 * i + 2]);
-  std::fprintf(f,
-               "        </DataArray>\n      </Points>\n      <Cells>\n"
-               "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+    f.print("%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1], m.points[3 * i + 2]);
+  f.print(
+      "        </DataArray>\n      </Points>\n      <Cells>\n"
+      "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
   for (size_t t = 0; t < nt; ++t)
-    std::fprintf(f, "%u %u %u %u\n", m.tets[4 * t], m.tets[4 * t + 1], m.tets[4 * t + 2],
-                 m.tets[4 * t + 3]);
-  std::fprintf(f,
-               "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
-               "format=\"ascii\">\n");
-  for (size_t t = 0; t < nt; ++t) std::fprintf(f, "%zu\n", 4 * (t + 1));
-  std::fprintf(
-      f,
+    f.print("%u %u %u %u\n", m.tets[4 * t], m.tets[4 * t + 1], m.tets[4 * t + 2],
+            m.tets[4 * t + 3]);
+  f.print(
+      "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
+      "format=\"ascii\">\n");
+  for (size_t t = 0; t < nt; ++t) f.print("%zu\n", 4 * (t + 1));
+  f.print(
       "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
-  for (size_t t = 0; t < nt; ++t) std::fputs("10\n", f);
-  std::fprintf(f,
-               "        </DataArray>\n      </Cells>\n      <CellData Scalars=\"radius_ratio\">\n");
+  for (size_t t = 0; t < nt; ++t) f.print("10\n");
+  f.print("        </DataArray>\n      </Cells>\n      <CellData Scalars=\"radius_ratio\">\n");
   const CellQuality q = cell_quality(m);
-  std::fprintf(f, "        <DataArray type=\"Float64\" Name=\"radius_ratio\" format=\"ascii\">\n");
-  for (double x : q.radius_ratio) std::fprintf(f, "%.17g\n", x);
-  std::fprintf(f,
-               "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"min_dihedral\" "
-               "format=\"ascii\">\n");
-  for (double x : q.min_dihedral) std::fprintf(f, "%.17g\n", x);
-  std::fprintf(f,
-               "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"region\" "
-               "format=\"ascii\">\n");
-  for (size_t t = 0; t < nt; ++t) std::fprintf(f, "%d\n", tet_ref(m, t));
-  std::fprintf(
-      f,
+  f.print("        <DataArray type=\"Float64\" Name=\"radius_ratio\" format=\"ascii\">\n");
+  for (double x : q.radius_ratio) f.print("%.17g\n", x);
+  f.print(
+      "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"min_dihedral\" "
+      "format=\"ascii\">\n");
+  for (double x : q.min_dihedral) f.print("%.17g\n", x);
+  f.print(
+      "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"region\" "
+      "format=\"ascii\">\n");
+  for (size_t t = 0; t < nt; ++t) f.print("%d\n", tet_ref(m, t));
+  f.print(
       "        </DataArray>\n      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
 }
 
@@ -215,105 +232,103 @@ Entities make_entities(const TetMesh& m, const std::vector<uint32_t>& elements, 
 // entity's physical tag, refs <= 0 get none. All nodes are in one block on
 // volume 1, tags 1..n; elements are numbered 1.. in the order triangles
 // (type 2), then tets (type 4).
-void write_msh41(FILE* f, const TetMesh& m) {
+void write_msh41(Output& f, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets(), nf = m.triangles.size() / 3;
   const Entities surf = make_entities(
       m, m.triangles, 3, [&](size_t i) { return tri_ref(m, i); }, false);
   const Entities vol = make_entities(
       m, m.tets, 4, [&](size_t i) { return tet_ref(m, i); }, true);
-  std::fprintf(f, "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
-  std::fprintf(f, "$Entities\n0 0 %zu %zu\n", surf.refs.size(), vol.refs.size());
+  f.print("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
+  f.print("$Entities\n0 0 %zu %zu\n", surf.refs.size(), vol.refs.size());
   auto entity = [&](const Entities& e, size_t k) {
-    std::fprintf(f, "%zu %.17g %.17g %.17g %.17g %.17g %.17g", k + 1, e.box[6 * k],
-                 e.box[6 * k + 1], e.box[6 * k + 2], e.box[6 * k + 3], e.box[6 * k + 4],
-                 e.box[6 * k + 5]);
+    f.print("%zu %.17g %.17g %.17g %.17g %.17g %.17g", k + 1, e.box[6 * k], e.box[6 * k + 1],
+            e.box[6 * k + 2], e.box[6 * k + 3], e.box[6 * k + 4], e.box[6 * k + 5]);
     if (e.refs[k] > 0)
-      std::fprintf(f, " 1 %d", e.refs[k]);
+      f.print(" 1 %d", e.refs[k]);
     else
-      std::fprintf(f, " 0");
+      f.print(" 0");
   };
   for (size_t k = 0; k < surf.refs.size(); ++k) {
     entity(surf, k);
-    std::fprintf(f, " 0\n");  // no bounding curves
+    f.print(" 0\n");  // no bounding curves
   }
   for (size_t k = 0; k < vol.refs.size(); ++k) {
     entity(vol, k);
     // A single volume is bounded by all surfaces; with several, which
     // surface bounds which volume is not known here.
     if (vol.refs.size() == 1) {
-      std::fprintf(f, " %zu", surf.refs.size());
-      for (size_t s = 0; s < surf.refs.size(); ++s) std::fprintf(f, " %zu", s + 1);
-      std::fprintf(f, "\n");
+      f.print(" %zu", surf.refs.size());
+      for (size_t s = 0; s < surf.refs.size(); ++s) f.print(" %zu", s + 1);
+      f.print("\n");
     } else {
-      std::fprintf(f, " 0\n");
+      f.print(" 0\n");
     }
   }
-  std::fprintf(f, "$EndEntities\n");
+  f.print("$EndEntities\n");
 
-  std::fprintf(f, "$Nodes\n");
+  f.print("$Nodes\n");
   if (nv == 0) {
-    std::fprintf(f, "0 0 0 0\n");
+    f.print("0 0 0 0\n");
   } else {
-    std::fprintf(f, "1 %zu 1 %zu\n3 1 0 %zu\n", nv, nv, nv);
-    for (size_t i = 0; i < nv; ++i) std::fprintf(f, "%zu\n", i + 1);
+    f.print("1 %zu 1 %zu\n3 1 0 %zu\n", nv, nv, nv);
+    for (size_t i = 0; i < nv; ++i) f.print("%zu\n", i + 1);
     for (size_t i = 0; i < nv; ++i)
-      std::fprintf(f, "%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1],
-                   m.points[3 * i + 2]);
+      f.print("%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1], m.points[3 * i + 2]);
   }
-  std::fprintf(f, "$EndNodes\n");
+  f.print("$EndNodes\n");
 
   // Elements grouped by entity; tags in file order.
   size_t blocks = 0;
   for (size_t c : surf.count) blocks += c > 0;
   for (size_t c : vol.count) blocks += c > 0;
   const size_t total = nf + nt;
-  std::fprintf(f, "$Elements\n%zu %zu %d %zu\n", blocks, total, total ? 1 : 0, total);
+  f.print("$Elements\n%zu %zu %d %zu\n", blocks, total, total ? 1 : 0, total);
   size_t tag = 1;
   for (size_t k = 0; k < surf.refs.size(); ++k) {
     if (surf.count[k] == 0) continue;
-    std::fprintf(f, "2 %zu 2 %zu\n", k + 1, surf.count[k]);
+    f.print("2 %zu 2 %zu\n", k + 1, surf.count[k]);
     for (size_t i = 0; i < nf; ++i)
       if (tri_ref(m, i) == surf.refs[k])
-        std::fprintf(f, "%zu %u %u %u\n", tag++, m.triangles[3 * i] + 1, m.triangles[3 * i + 1] + 1,
-                     m.triangles[3 * i + 2] + 1);
+        f.print("%zu %u %u %u\n", tag++, m.triangles[3 * i] + 1, m.triangles[3 * i + 1] + 1,
+                m.triangles[3 * i + 2] + 1);
   }
   for (size_t k = 0; k < vol.refs.size(); ++k) {
     if (vol.count[k] == 0) continue;
-    std::fprintf(f, "3 %zu 4 %zu\n", k + 1, vol.count[k]);
+    f.print("3 %zu 4 %zu\n", k + 1, vol.count[k]);
     for (size_t i = 0; i < nt; ++i)
       if (tet_ref(m, i) == vol.refs[k])
-        std::fprintf(f, "%zu %u %u %u %u\n", tag++, m.tets[4 * i] + 1, m.tets[4 * i + 1] + 1,
-                     m.tets[4 * i + 2] + 1, m.tets[4 * i + 3] + 1);
+        f.print("%zu %u %u %u %u\n", tag++, m.tets[4 * i] + 1, m.tets[4 * i + 1] + 1,
+                m.tets[4 * i + 2] + 1, m.tets[4 * i + 3] + 1);
   }
-  std::fprintf(f, "$EndElements\n");
+  f.print("$EndElements\n");
 }
 
 // Gmsh MSH 2.2 ASCII: nodes 1..n, elements 1.. (triangles, then tets) with
 // two tags: the physical tag (the ref; 0 means none) and the elementary
 // entity (numbered per distinct ref, as in 4.1).
-void write_msh22(FILE* f, const TetMesh& m) {
+void write_msh22(Output& f, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets(), nf = m.triangles.size() / 3;
   const Entities surf = make_entities(
       m, m.triangles, 3, [&](size_t i) { return tri_ref(m, i); }, false);
   const Entities vol = make_entities(
       m, m.tets, 4, [&](size_t i) { return tet_ref(m, i); }, true);
-  std::fprintf(f, "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n%zu\n", nv);
+  f.print("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n%zu\n", nv);
   for (size_t i = 0; i < nv; ++i)
-    std::fprintf(f, "%zu %.17g %.17g %.17g\n", i + 1, m.points[3 * i], m.points[3 * i + 1],
-                 m.points[3 * i + 2]);
-  std::fprintf(f, "$EndNodes\n$Elements\n%zu\n", nf + nt);
+    f.print("%zu %.17g %.17g %.17g\n", i + 1, m.points[3 * i], m.points[3 * i + 1],
+            m.points[3 * i + 2]);
+  f.print("$EndNodes\n$Elements\n%zu\n", nf + nt);
   size_t tag = 1;
   for (size_t i = 0; i < nf; ++i) {
     const int r = tri_ref(m, i);
-    std::fprintf(f, "%zu 2 2 %d %d %u %u %u\n", tag++, r, surf.tag_of(r), m.triangles[3 * i] + 1,
-                 m.triangles[3 * i + 1] + 1, m.triangles[3 * i + 2] + 1);
+    f.print("%zu 2 2 %d %d %u %u %u\n", tag++, r, surf.tag_of(r), m.triangles[3 * i] + 1,
+            m.triangles[3 * i + 1] + 1, m.triangles[3 * i + 2] + 1);
   }
   for (size_t i = 0; i < nt; ++i) {
     const int r = tet_ref(m, i);
-    std::fprintf(f, "%zu 4 2 %d %d %u %u %u %u\n", tag++, r, vol.tag_of(r), m.tets[4 * i] + 1,
-                 m.tets[4 * i + 1] + 1, m.tets[4 * i + 2] + 1, m.tets[4 * i + 3] + 1);
+    f.print("%zu 4 2 %d %d %u %u %u %u\n", tag++, r, vol.tag_of(r), m.tets[4 * i] + 1,
+            m.tets[4 * i + 1] + 1, m.tets[4 * i + 2] + 1, m.tets[4 * i + 3] + 1);
   }
-  std::fprintf(f, "$EndElements\n");
+  f.print("$EndElements\n");
 }
 
 // TetGen: base.node (1-based, no attributes or markers), base.ele (with a
@@ -321,26 +336,29 @@ void write_msh22(FILE* f, const TetMesh& m) {
 // their refs as boundary markers). All three are written completely (as
 // temporaries, flushed and checked) before any is renamed into place, so a
 // failed write leaves the old set as it was.
-void write_tetgen(const std::string& base, const TetMesh& m) {
+void write_tetgen(const std::string& base, const TetMesh& m,
+                  const std::function<bool()>& cancelled) {
   const std::string names[3] = {base + ".node", base + ".ele", base + ".face"};
   AtomicFile node(names[0]), ele(names[1]), face(names[2]);
+  Output node_out(node.stream(), cancelled), ele_out(ele.stream(), cancelled),
+      face_out(face.stream(), cancelled);
   const size_t nv = m.num_vertices(), nt = m.num_tets(), nf = m.triangles.size() / 3;
-  std::fprintf(node.stream(), "# vtm tetrahedral mesh\n%zu 3 0 0\n", nv);
+  node_out.print("# vtm tetrahedral mesh\n%zu 3 0 0\n", nv);
   for (size_t i = 0; i < nv; ++i)
-    std::fprintf(node.stream(), "%zu %.17g %.17g %.17g\n", i + 1, m.points[3 * i],
-                 m.points[3 * i + 1], m.points[3 * i + 2]);
+    node_out.print("%zu %.17g %.17g %.17g\n", i + 1, m.points[3 * i], m.points[3 * i + 1],
+                   m.points[3 * i + 2]);
   const bool regions = !m.tet_refs.empty();
-  std::fprintf(ele.stream(), "# vtm tetrahedral mesh\n%zu 4 %d\n", nt, regions ? 1 : 0);
+  ele_out.print("# vtm tetrahedral mesh\n%zu 4 %d\n", nt, regions ? 1 : 0);
   for (size_t t = 0; t < nt; ++t) {
-    std::fprintf(ele.stream(), "%zu %u %u %u %u", t + 1, m.tets[4 * t] + 1, m.tets[4 * t + 1] + 1,
-                 m.tets[4 * t + 2] + 1, m.tets[4 * t + 3] + 1);
-    if (regions) std::fprintf(ele.stream(), " %d", m.tet_refs[t]);
-    std::fputc('\n', ele.stream());
+    ele_out.print("%zu %u %u %u %u", t + 1, m.tets[4 * t] + 1, m.tets[4 * t + 1] + 1,
+                  m.tets[4 * t + 2] + 1, m.tets[4 * t + 3] + 1);
+    if (regions) ele_out.print(" %d", m.tet_refs[t]);
+    ele_out.print("\n");
   }
-  std::fprintf(face.stream(), "# vtm tetrahedral mesh\n%zu 1\n", nf);
+  face_out.print("# vtm tetrahedral mesh\n%zu 1\n", nf);
   for (size_t i = 0; i < nf; ++i)
-    std::fprintf(face.stream(), "%zu %u %u %u %d\n", i + 1, m.triangles[3 * i] + 1,
-                 m.triangles[3 * i + 1] + 1, m.triangles[3 * i + 2] + 1, tri_ref(m, i));
+    face_out.print("%zu %u %u %u %d\n", i + 1, m.triangles[3 * i] + 1, m.triangles[3 * i + 1] + 1,
+                   m.triangles[3 * i + 2] + 1, tri_ref(m, i));
   const AtomicFile* files[3] = {&node, &ele, &face};
   for (int i = 0; i < 3; ++i)
     if (std::fflush(files[i]->stream()) != 0 || std::ferror(files[i]->stream()))
@@ -366,7 +384,7 @@ void write_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions
   using namespace io_mesh_detail;
   check_mesh_path(path);
   const std::string ext = text_scan::lower_extension(path);
-  using Writer = void (*)(FILE*, const TetMesh&);
+  using Writer = void (*)(Output&, const TetMesh&);
   Writer writer = nullptr;
   if (ext == ".mesh")
     writer = write_medit;
@@ -378,12 +396,13 @@ void write_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions
     writer = options.msh22 ? write_msh22 : write_msh41;
   check_writable(path, mesh);
   if (!writer) {
-    write_tetgen(path.substr(0, path.size() - ext.size()), mesh);
+    write_tetgen(path.substr(0, path.size() - ext.size()), mesh, options.cancelled);
     return;
   }
-  AtomicFile out(path);
-  writer(out.stream(), mesh);
-  out.commit();
+  AtomicFile file(path);
+  Output out(file.stream(), options.cancelled);
+  writer(out, mesh);
+  file.commit();
 }
 
 void write_mesh(const std::string& path, const TetMesh& mesh) {

@@ -28,12 +28,14 @@ class ManifoldRepair {
   ManifoldRepair(const Delaunay& dt, std::vector<uint8_t>& keep, ExtractStats& stats)
       : dt_(dt), keep_(keep), stats_(stats), queued_(dt.num_vertices(), 0) {}
 
-  void run() {
+  // cancel, if given, is polled every few thousand vertices (may throw).
+  void run(const Canceller* cancel) {
     for (uint32_t v = 0; v < uint32_t(dt_.num_vertices()); ++v) push(v);
     // Each flip merges two groups around a vertex or an edge; the cap only
     // guards against a cycle that the merging argument says cannot happen.
     size_t budget = 20 * dt_.num_vertices() + 1000;
     while (!work_.empty() && budget-- > 0) {
+      if ((budget & 4095) == 0) poll(cancel);
       const uint32_t v = work_.back();
       work_.pop_back();
       queued_[v] = 0;
@@ -311,7 +313,8 @@ size_t drop_islands(const vtm_delaunay::Delaunay& dt, std::vector<uint8_t>& keep
 
 TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
                      const AabbTree& tree, double threshold, ExtractStats* stats_out,
-                     std::vector<uint32_t>* source, int threads, size_t components) {
+                     std::vector<uint32_t>* source, int threads, size_t components,
+                     const Canceller* cancel) {
   using namespace extract_detail;
   ExtractStats stats;
   const uint32_t slots = uint32_t(dt.num_tet_slots());
@@ -320,6 +323,7 @@ TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>
   parallel_for(slots, threads > 0 ? unsigned(threads) : engine_threads(), 8192,
                [&](size_t begin, size_t end) {
                  for (size_t t = begin; t < end; ++t) {
+                   if ((t & 8191) == 0) poll(cancel);
                    if (!dt.is_finite(uint32_t(t))) continue;
                    const auto v = dt.tet_vertices(uint32_t(t));
                    rule[t] = uint8_t(kept_by_extraction(
@@ -333,10 +337,15 @@ TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>
     stats.kept_inside += rule[t] == 1;
     stats.kept_near += rule[t] == 2;
   }
-  ManifoldRepair(dt, keep, stats).run();
+  poll(cancel);
+  ManifoldRepair(dt, keep, stats).run(cancel);
+  poll(cancel);
   stats.peeled = peel_boundary_slivers(dt, points, keep, kPeelRadiusRatio);
-  if (stats.peeled) ManifoldRepair(dt, keep, stats).run();
+  poll(cancel);
+  if (stats.peeled) ManifoldRepair(dt, keep, stats).run(cancel);
+  poll(cancel);
   if (components > 0) stats.islands_dropped = drop_islands(dt, keep, components);
+  poll(cancel);
 
   TetMesh mesh;
   if (source) source->clear();
@@ -350,6 +359,7 @@ TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>
     return index[v];
   };
   for (uint32_t t = 0; t < slots; ++t) {
+    if ((t & 65535) == 0) poll(cancel);
     if (!keep[t]) continue;
     const auto v = dt.tet_vertices(t);
     for (int k = 0; k < 4; ++k) mesh.tets.push_back(use(v[k]));

@@ -9,6 +9,7 @@
 #include "../../delaunay/delaunay.h"
 #include "../../vtm.h"
 #include "../domain/aabb_tree.h"
+#include "../util/cancel.h"
 
 namespace vtm {
 
@@ -49,11 +50,12 @@ int kept_by_extraction(const AabbTree& tree, const double* a, const double* b, c
 //          hardware's); the result does not depend on it.
 //          With components > 0 (the input's), pieces of tets beyond that
 //          count, each under kIslandShare of the tets (bits of thin parts cut
-//          off from their part), are dropped, smallest first.
+//          off from their part), are dropped, smallest first. cancel, if
+//          given, is polled during the keep rule (may throw).
 constexpr double kIslandShare = 0.005;
 TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>& points,
                      const AabbTree& tree, double threshold = kKeepDistance,
                      ExtractStats* stats = nullptr, std::vector<uint32_t>* source = nullptr,
-                     int threads = 1, size_t components = 0);
+                     int threads = 1, size_t components = 0, const Canceller* cancel = nullptr);
 
 }  // namespace vtm

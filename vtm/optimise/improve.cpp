@@ -55,7 +55,10 @@ class Improver {
     const size_t nt = tets_.size() / 4;
     refs_ = mesh.tet_refs.size() == nt ? mesh.tet_refs : std::vector<int>(nt, 0);
     quality_.resize(nt);
-    for (size_t t = 0; t < nt; ++t) quality_[t] = tet_quality(&tets_[4 * t]);
+    for (size_t t = 0; t < nt; ++t) {
+      if ((t & 65535) == 0) poll(options_.cancel);
+      quality_[t] = tet_quality(&tets_[4 * t]);
+    }
     dead_.assign(nt, 0);
     // Boundary triangles around each vertex, for the surface normals.
     vertex_rows(mesh.triangles, 3, nv_, tri_first_, tri_of_);
@@ -167,6 +170,7 @@ class Improver {
     size_t flips = 0;
     uint32_t ring_tets[kRingLimit + 1];
     for (uint32_t a = 0; a < nv_; ++a) {
+      if ((a & 1023) == 0) poll(options_.cancel);
       if (!touched_[a]) continue;
       for (uint32_t i = first_[a]; i < first_[a + 1]; ++i) {
         const uint32_t t = incident_[i];
@@ -296,6 +300,7 @@ class Improver {
     std::vector<uint8_t> next(nv_, 0);
     size_t moves = 0;
     for (uint32_t v = 0; v < nv_; ++v) {
+      if ((v & 1023) == 0) poll(options_.cancel);
       if (!touched_[v] || freedom_[v] == VertexFreedom::fixed || first_[v] == first_[v + 1])
         continue;
       if (!smooth_vertex(v)) continue;

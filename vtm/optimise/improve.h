@@ -36,6 +36,7 @@
 
 #include "../../vtm.h"
 #include "../domain/aabb_tree.h"
+#include "../util/cancel.h"
 
 namespace vtm {
 
@@ -47,10 +48,11 @@ enum class VertexFreedom : uint8_t {
 };
 
 struct ImproveOptions {
-  int rounds = 1;            // rounds of (flip passes, smoothing passes)
-  int flip_passes = 3;       // edge-removal sweeps per round (stops early when none)
-  int smoothing_passes = 2;  // smoothing sweeps per round
-  int max_ring = 7;          // largest edge degree tried for edge removal
+  int rounds = 1;                     // rounds of (flip passes, smoothing passes)
+  int flip_passes = 3;                // edge-removal sweeps per round (stops early when none)
+  int smoothing_passes = 2;           // smoothing sweeps per round
+  int max_ring = 7;                   // largest edge degree tried for edge removal
+  const Canceller* cancel = nullptr;  // polled during the sweeps (may throw)
 };
 
 struct ImproveStats {

@@ -404,6 +404,7 @@ void assign_sample_owners(OdtState& s, OdtIteration& it) {
     // at every walk cost as much as the walks themselves.
     size_t chunk_walks = 0;
     for (size_t i = begin; i < end; ++i) {
+      if ((i & 16383) == 0) poll(s.options.cancel);
       const double* p = sample_point(s.boundary, i);
       if (use_tree) {
         s.owner[i] = tree.nearest(p);
@@ -814,6 +815,7 @@ void move_while_rebuilding(OdtState& s, OdtIteration& it,
   size_t published = 0;
   try {
     for (size_t i = 0; i < s.n; ++i) {
+      if ((i & 4095) == 0) poll(s.options.cancel);
       update_vertex(s, order[i]);
       if ((i & 127) == 127) ready.store(published = i + 1, std::memory_order_release);
     }
@@ -844,7 +846,10 @@ void move_vertices(OdtState& s, OdtIteration& it, std::chrono::steady_clock::tim
     return;
   }
   parallel_for(s.n, s.mu_threads, 8192, [&](size_t begin, size_t end) {
-    for (size_t v = begin; v < end; ++v) update_vertex(s, v);
+    for (size_t v = begin; v < end; ++v) {
+      if ((v & 4095) == 0) poll(s.options.cancel);
+      update_vertex(s, v);
+    }
   });
   it.seconds_update = seconds_since(t0);
   s.rebuilt = false;
@@ -910,14 +915,18 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     OdtIteration it = begin_iteration(s, iteration);
     // The connectivity: the Delaunay triangulation of the points.
     triangulate(s, it);
+    poll(options.cancel);
     // The boundary vertices: their CCVT cells by quadrature, and the corners.
     auto t0 = std::chrono::steady_clock::now();
     boundary_quadrature(s, it);
     it.seconds_quadrature = seconds_since(t0);
+    poll(options.cancel);
     // The interior vertices: Eq. 8 over their stars.
     t0 = std::chrono::steady_clock::now();
     compute_tet_terms(s);
+    poll(options.cancel);
     sum_odt_terms(s);
+    poll(options.cancel);
     // The tricks of §3.6: relocations and selective optimisation.
     set_destinations(s, plan_relocations(s, it));
     select_active_vertices(s);
@@ -929,6 +938,7 @@ std::vector<OdtIteration> optimize(std::vector<double>& points, const OdtBoundar
     if (!go_on || it.max_move < options.tolerance) break;
   }
   // The connectivity of the final positions (unless built with the moves).
+  poll(options.cancel);
   if (!record.empty() && !s.rebuilt) dt.rebuild(points.data());
   if (sample_owners) *sample_owners = s.owner;
   return record;

@@ -12,6 +12,7 @@
 #include "../../vtm.h"
 #include "../domain/aabb_tree.h"
 #include "../domain/quadrature.h"
+#include "../util/cancel.h"
 
 namespace vtm {
 
@@ -97,6 +98,9 @@ struct OdtOptions {
   // Called after each iteration with its number (from 1) and the largest
   // relative move; returning false stops the optimisation.
   std::function<bool(int, double)> on_iteration;
+  // Polled between the steps of each iteration and within the long ones
+  // (may throw); the Delaunay's own interrupt is the caller's to set.
+  const Canceller* cancel = nullptr;
 };
 
 // What one iteration did, for the report and the benchmarks.

@@ -65,10 +65,14 @@ class WorstTetRepair {
     for (size_t t = 0; t < nt; ++t) stats.bad_before += bad(&mesh_.tets[4 * t]);
     stats.bad_after = stats.bad_before;
     if (stats.bad_before == 0) return stats;
+    poll(options_.cancel);
     count_faces();
     for (int pass = 0; pass < options_.passes; ++pass) {
+      poll(options_.cancel);
       const size_t peeled = peel_pass();
+      poll(options_.cancel);
       const size_t flipped = flip_pass();
+      poll(options_.cancel);
       stats.flips += flipped;
       // From the second pass on, the crease and corner vertices of the bad
       // tets left give up their feature: they may slide on the surface.
@@ -77,6 +81,7 @@ class WorstTetRepair {
       // From the third, short edges of bad tets may collapse.
       const size_t collapsed = pass > 1 ? collapse_pass() : 0;
       stats.collapses += collapsed;
+      poll(options_.cancel);
       const size_t moves = smoothing_pass();
       stats.peeled += peeled;
       stats.moves += moves;

@@ -34,6 +34,7 @@
 
 #include "../../vtm.h"
 #include "../domain/aabb_tree.h"
+#include "../util/cancel.h"
 #include "improve.h"
 
 namespace vtm {
@@ -44,6 +45,7 @@ struct WorstTetOptions {
   // Rounds of (peeling, flips, feature release, edge collapses, smoothing);
   // stops early when nothing changes.
   int passes = 6;
+  const Canceller* cancel = nullptr;  // polled between the steps (may throw)
 };
 
 struct WorstTetStats {

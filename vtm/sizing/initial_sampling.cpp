@@ -18,7 +18,8 @@ double unit(uint64_t& state) {  // uniform in [0, 1)
 }  // namespace initial_sampling_detail
 
 std::vector<double> initial_sampling(const SizingGrid& field, size_t n, uint64_t seed,
-                                     const std::function<bool(const double*)>& inside) {
+                                     const std::function<bool(const double*)>& inside,
+                                     const Canceller* cancel) {
   using namespace initial_sampling_detail;
   const GridSpec& g = field.grid;
   const double dv = g.h * g.h * g.h;
@@ -37,6 +38,7 @@ std::vector<double> initial_sampling(const SizingGrid& field, size_t n, uint64_t
   for (size_t node = 0; node < g.num_nodes(); ++node) inside_left += field.inside[node];
 
   for (int k = 0; k < g.n[2]; ++k) {
+    poll(cancel);
     const bool j_up = (k % 2) == 0;
     for (int jj = 0; jj < g.n[1]; ++jj) {
       const int j = j_up ? jj : g.n[1] - 1 - jj;

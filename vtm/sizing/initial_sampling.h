@@ -7,6 +7,7 @@
 #include <functional>
 #include <vector>
 
+#include "../util/cancel.h"
 #include "sizing_field.h"
 
 namespace vtm {
@@ -33,6 +34,7 @@ namespace vtm {
 // Output:  3n coordinates.
 // Errors:  Error(BadInput) when no grid node is inside the domain.
 std::vector<double> initial_sampling(const SizingGrid& field, size_t n, uint64_t seed,
-                                     const std::function<bool(const double*)>& inside);
+                                     const std::function<bool(const double*)>& inside,
+                                     const Canceller* cancel = nullptr);
 
 }  // namespace vtm

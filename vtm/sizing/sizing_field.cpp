@@ -120,7 +120,7 @@ BoundarySizes undominated_samples(const BoundarySizes& all, double K) {
 }
 
 SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& all_samples, double K,
-                                   std::vector<uint8_t> inside) {
+                                   std::vector<uint8_t> inside, const Canceller* cancel) {
   if (all_samples.size() == 0)
     throw Error(Error::Code::Internal, "sizing field: no boundary samples");
   if (!(K >= 0) || !std::isfinite(K))
@@ -225,7 +225,8 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
         }
   }
   const size_t sx = 1, sy = size_t(grid.n[0]), sz = size_t(grid.n[0]) * size_t(grid.n[1]);
-  while (!heap.empty()) {
+  for (size_t popped = 0; !heap.empty(); ++popped) {
+    if ((popped & 65535) == 0) poll(cancel);
     const uint32_t node = heap[0];
     where[node] = kFrozen;
     const uint32_t last = heap.back();

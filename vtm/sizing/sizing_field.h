@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "../util/cancel.h"
+
 namespace vtm {
 
 // Points on the boundary with their local feature size.
@@ -66,10 +68,11 @@ struct SizingGrid {
 //          samples   boundary points and their lfs (non-empty)
 //          K         the gradation, >= 0 (0 gives a uniform field)
 //          inside    one flag per node (moved into the result)
+//          cancel    polled while marching (may throw Error(Cancelled))
 // Output:  the field on the grid.
 // Complexity: O(M log M) for M nodes.
 SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& samples, double K,
-                                   std::vector<uint8_t> inside);
+                                   std::vector<uint8_t> inside, const Canceller* cancel = nullptr);
 
 // The exact field at arbitrary points: the minimum over all samples, pruned
 // with a kd-tree (for tests and for checking the fast marching).

@@ -26,6 +26,11 @@ inline double dot(const double* u, const double* v) {
   return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
 }
 inline double norm(const double* u) { return std::sqrt(dot(u, u)); }
+// |b - a|.
+inline double distance(const double* a, const double* b) {
+  const double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
 
 }  // namespace vec3
 }  // namespace vtm
