@@ -7,24 +7,14 @@
 #include <string>
 
 #include "cli_run.h"
+#include "surface_text.h"
 #include "vtm.h"
 
+using vtm_test::off_text;
 using vtm_test::read_file;
 using vtm_test::run_vtm;
 
 namespace {
-
-std::string off_text(const vtm::Surface& s) {
-  std::ostringstream out;
-  out.precision(17);
-  out << "OFF\n" << s.num_vertices() << " " << s.num_triangles() << " 0\n";
-  for (size_t v = 0; v < s.num_vertices(); ++v)
-    out << s.points[3 * v] << " " << s.points[3 * v + 1] << " " << s.points[3 * v + 2] << "\n";
-  for (size_t t = 0; t < s.num_triangles(); ++t)
-    out << "3 " << s.triangles[3 * t] << " " << s.triangles[3 * t + 1] << " "
-        << s.triangles[3 * t + 2] << "\n";
-  return out.str();
-}
 
 // The count after a Medit section keyword ("Vertices", "Tetrahedra").
 long medit_count(const std::string& text, const std::string& keyword) {

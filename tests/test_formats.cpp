@@ -756,16 +756,7 @@ class FileSizeLimit {
   bool ok_ = false;
 };
 
-std::vector<std::string> list_dir(const std::string& dir) {
-  std::vector<std::string> names;
-  if (DIR* d = opendir(dir.c_str())) {
-    while (dirent* e = readdir(d))
-      if (e->d_name[0] != '.') names.push_back(e->d_name);
-    closedir(d);
-  }
-  std::sort(names.begin(), names.end());
-  return names;
-}
+using vtm_test::list_dir;
 
 vtm::Error::Code write_error(const std::string& path, const vtm::TetMesh& m) {
   try {

@@ -12,12 +12,14 @@
 #include <vector>
 
 #include "cli_run.h"
+#include "surface_text.h"
 #include "vtm.h"
 #include "vtm/mesher.h"
 #include "examples/pictures/png.h"
 #include "examples/pictures/slice_picture.h"
 #include "examples/pictures/svg.h"
 
+using vtm_test::off_text;
 using vtm_test::run_vtm;
 
 namespace {
@@ -33,18 +35,6 @@ std::string shell(const std::string& cmd, int* code = nullptr) {
   const int status = pclose(pipe);
   if (code) *code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return out;
-}
-
-std::string off_text(const vtm::Surface& s) {
-  std::ostringstream o;
-  o.precision(17);
-  o << "OFF\n" << s.num_vertices() << " " << s.num_triangles() << " 0\n";
-  for (size_t i = 0; i < s.num_vertices(); ++i)
-    o << s.points[3 * i] << " " << s.points[3 * i + 1] << " " << s.points[3 * i + 2] << "\n";
-  for (size_t t = 0; t < s.num_triangles(); ++t)
-    o << "3 " << s.triangles[3 * t] << " " << s.triangles[3 * t + 1] << " "
-      << s.triangles[3 * t + 2] << "\n";
-  return o.str();
 }
 
 // The torus of the pictures: R = 1, r = 0.4.

@@ -172,7 +172,9 @@ std::vector<double> read_points(const std::string& path) {
   if (n < 0 || attributes < 0 || attributes > 1000 || markers < 0 || markers > 1)
     in.fail("bad header counts");
   // Each point line needs at least 8 bytes ("i x y z\n"): bounds the count.
-  if (size_t(n) > in.bytes() / 8) in.fail("the header announces more points than the file holds");
+  if (size_t(n) > in.bytes() / 8)
+    in.fail("the header announces " + std::to_string(n) + " points, more than the file's " +
+            std::to_string(in.bytes()) + " bytes hold");
   xyz.reserve(3 * size_t(n));
   long long first_index = 0;
   for (long long i = 0; i < n; ++i) {
