@@ -161,7 +161,7 @@ std::vector<VertexFreedom> improvement_freedom(const TetMesh& mesh,
 // edge scale (target edge = edge_scale * mu, mu = lfs at the boundary: at
 // edge_scale 1/2 the thinnest parts are four edges across).
 std::vector<std::string> result_warnings(const TetMesh& mesh, const SurfaceReport& input, size_t n,
-                                         double edge_scale) {
+                                         double edge_scale, const Canceller* cancel) {
   std::vector<std::string> out;
   double volume = 0;
   const double* P = mesh.points.data();
@@ -169,7 +169,7 @@ std::vector<std::string> result_warnings(const TetMesh& mesh, const SurfaceRepor
     const uint32_t* q = &mesh.tets[4 * t];
     volume += tet_volume(P + 3 * q[0], P + 3 * q[1], P + 3 * q[2], P + 3 * q[3]);
   }
-  const size_t pieces = connected_pieces(mesh);
+  const size_t pieces = connected_pieces(mesh, cancel);
   const double error = input.volume > 0 ? (volume - input.volume) / input.volume : 0;
   const bool volume_off = std::fabs(error) > kVolumeTolerance;
   const bool pieces_off = pieces != input.components;
@@ -420,8 +420,8 @@ OdtBoundary boundary_quadrature(const MeshContext& c, double edge_scale, size_t 
   }
   const QuadratureCounts counts =
       default_quadrature_counts(surface, features, n, boundary_vertices);
-  const Quadrature quadrature = make_quadrature(surface, features, counts, c.options.seed);
-  poll(c.tracker.cancel());
+  const Canceller* cancel = c.tracker.cancel();
+  const Quadrature quadrature = make_quadrature(surface, features, counts, c.options.seed, cancel);
   info.surface_samples = quadrature.surface.size();
   info.crease_samples = quadrature.crease.size();
   std::vector<double> crease_segments(6 * features.num_edges());
@@ -430,7 +430,8 @@ OdtBoundary boundary_quadrature(const MeshContext& c, double edge_scale, size_t 
       for (int k = 0; k < 3; ++k)
         crease_segments[6 * e + 3 * size_t(end) + size_t(k)] =
             surface.points[3 * size_t(features.edges[2 * e + size_t(end)]) + size_t(k)];
-  return make_odt_boundary(quadrature, c.mu, c.domain.tree, std::move(crease_segments), normals);
+  return make_odt_boundary(quadrature, c.mu, c.domain.tree, std::move(crease_segments), normals,
+                           cancel);
 }
 
 // The optimisation's state from stage to stage and into the extraction.
@@ -738,8 +739,8 @@ TetMesh mesh_checked(const Surface& input, const Options& options, MeshInfo* inf
     }
     info.budget_retries = retry;
   }
-  poll(tracker.cancel());
-  info.warnings = result_warnings(result, domain.report, info.sites, info.edge_scale);
+  info.warnings =
+      result_warnings(result, domain.report, info.sites, info.edge_scale, tracker.cancel());
   info.seconds = clock.seconds();
   if (info_out) *info_out = std::move(info);
   return result;

@@ -102,7 +102,7 @@ QuadratureCounts default_quadrature_counts(const Surface& s, const Features& fea
 }
 
 Quadrature make_quadrature(const Surface& s, const Features& features,
-                           const QuadratureCounts& counts, uint64_t seed) {
+                           const QuadratureCounts& counts, uint64_t seed, const Canceller* cancel) {
   using namespace quadrature_detail;
   Quadrature q;
   const size_t nt = s.num_triangles();
@@ -127,6 +127,7 @@ Quadrature make_quadrature(const Surface& s, const Features& features,
     double cumulative = 0;
     double before = std::floor(offset);
     for (size_t f = 0; f < nt; ++f) {
+      if ((f & 4095) == 0) poll(cancel);
       cumulative += area[f];
       const double after = std::floor(offset + cumulative * scale);
       const size_t m = size_t(after - before);

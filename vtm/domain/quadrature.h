@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "../../vtm.h"
+#include "../util/cancel.h"
 #include "features.h"
 
 namespace vtm {
@@ -86,7 +87,9 @@ constexpr double kMaxSurfaceSamples = 2e7;  // about 2 GB with everything kept p
 //          dl = L_p / n_p, so the weights sum to L; element = the crease edge
 //          the sample is on.
 //          corners: the corner vertices, weight kPinned.
+//          cancel, if given, is polled every few thousand triangles.
 Quadrature make_quadrature(const Surface& s, const Features& features,
-                           const QuadratureCounts& counts, uint64_t seed = 1);
+                           const QuadratureCounts& counts, uint64_t seed = 1,
+                           const Canceller* cancel = nullptr);
 
 }  // namespace vtm

@@ -615,7 +615,10 @@ void compute_tet_terms(OdtState& s) {
     s.tet_class.resize(slots);
   }
   parallel_for(slots, s.mu_threads, 16384, [&](size_t begin, size_t end) {
-    for (size_t t = begin; t < end; ++t) tet_terms(s, t);
+    for (size_t t = begin; t < end; ++t) {
+      if ((t & 16383) == 0) poll(s.options.cancel);
+      tet_terms(s, t);
+    }
   });
 }
 
@@ -800,6 +803,7 @@ void move_while_rebuilding(OdtState& s, OdtIteration& it,
                            std::chrono::steady_clock::time_point t0) {
   const std::vector<uint32_t> order = s.dt.insertion_order();  // the kernel reorders its copy
   std::atomic<size_t> ready{0};
+  std::atomic<bool> built{false};
   std::exception_ptr failed;
   std::thread builder([&] {
     const auto start = std::chrono::steady_clock::now();
@@ -811,6 +815,7 @@ void move_while_rebuilding(OdtState& s, OdtIteration& it,
       failed = std::current_exception();
     }
     s.next_delaunay_seconds = seconds_since(start);
+    built.store(true, std::memory_order_release);
   });
   size_t published = 0;
   try {
@@ -831,6 +836,16 @@ void move_while_rebuilding(OdtState& s, OdtIteration& it,
   }
   ready.store(s.n, std::memory_order_release);
   it.seconds_update = seconds_since(t0);
+  // The builder may lag behind: wait polling (a cancel stops it too).
+  try {
+    while (s.options.cancel && !built.load(std::memory_order_acquire)) {
+      s.options.cancel->poll();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  } catch (...) {
+    builder.join();
+    throw;
+  }
   builder.join();
   if (failed) std::rethrow_exception(failed);
   s.rebuilt = true;
@@ -877,7 +892,7 @@ void finish_iteration(OdtState& s, OdtIteration& it) {
 
 OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, const AabbTree& tree,
                               std::vector<double> crease_segments,
-                              const std::vector<float>& triangle_normals) {
+                              const std::vector<float>& triangle_normals, const Canceller* cancel) {
   OdtBoundary b;
   b.crease_segments = std::move(crease_segments);
   if (!b.crease_segments.empty()) b.crease_elements = q.crease.elements;
@@ -886,6 +901,7 @@ OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, con
   b.surface_weights.resize(q.surface.size());
   b.surface_areas.resize(q.surface.size());
   for (size_t i = 0; i < q.surface.size(); ++i) {
+    if ((i & 16383) == 0) poll(cancel);
     const double m = mu(&q.surface.points[3 * i]);
     b.surface_weights[i] = q.surface.weights[i] / (m * m * m * m);
     b.surface_areas[i] = q.surface.weights[i] / (m * m);

@@ -751,29 +751,48 @@ std::string quality_report_json(const QualityReport& r) {
   return s;
 }
 
-size_t connected_pieces(const TetMesh& mesh) {
-  const size_t nt = mesh.num_tets();
-  // Union-find over the tets, joined through their facets (keyed sorted).
+size_t connected_pieces(const TetMesh& mesh, const Canceller* cancel) {
+  const size_t nt = mesh.num_tets(), nv = mesh.num_vertices();
+  // Union-find over the tets, joined through their facets. The facets
+  // (sorted vertices a < b < c) are bucketed by a, in linear time; the two
+  // tets of a facet meet in the small bucket of its a.
   std::vector<uint32_t> parent(nt);
   for (size_t t = 0; t < nt; ++t) parent[t] = uint32_t(t);
   auto find = [&](uint32_t t) {
     while (parent[t] != t) t = parent[t] = parent[parent[t]];
     return t;
   };
-  std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> facets;
-  facets.reserve(4 * nt);
+  auto facet = [&](size_t t, int k, uint32_t f[3]) {
+    for (int j = 0, m = 0; j < 4; ++j)
+      if (j != k) f[m++] = mesh.tets[4 * t + size_t(j)];
+    std::sort(f, f + 3);
+  };
+  std::vector<uint32_t> first(nv + 1, 0);
   for (size_t t = 0; t < nt; ++t)
     for (int k = 0; k < 4; ++k) {
-      std::array<uint32_t, 3> f;
-      for (int j = 0, m = 0; j < 4; ++j)
-        if (j != k) f[size_t(m++)] = mesh.tets[4 * t + size_t(j)];
-      std::sort(f.begin(), f.end());
-      facets.emplace_back(f, uint32_t(t));
+      uint32_t f[3];
+      facet(t, k, f);
+      ++first[f[0] + 1];
     }
-  std::sort(facets.begin(), facets.end());
-  for (size_t i = 1; i < facets.size(); ++i)
-    if (facets[i].first == facets[i - 1].first)
-      parent[find(facets[i].second)] = find(facets[i - 1].second);
+  for (size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  std::vector<std::pair<uint64_t, uint32_t>> rest(4 * nt);  // (b, c) and the tet
+  std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+  for (size_t t = 0; t < nt; ++t) {
+    if ((t & 65535) == 0) poll(cancel);
+    for (int k = 0; k < 4; ++k) {
+      uint32_t f[3];
+      facet(t, k, f);
+      rest[fill[f[0]]++] = {uint64_t(f[1]) << 32 | f[2], uint32_t(t)};
+    }
+  }
+  for (size_t v = 0; v < nv; ++v) {
+    if ((v & 16383) == 0) poll(cancel);
+    const auto begin = rest.begin() + ptrdiff_t(first[v]),
+               end = rest.begin() + ptrdiff_t(first[v + 1]);
+    std::sort(begin, end);
+    for (auto i = begin; i != end && i + 1 != end; ++i)
+      if (i->first == (i + 1)->first) parent[find(i->second)] = find((i + 1)->second);
+  }
   size_t pieces = 0;
   for (size_t t = 0; t < nt; ++t) pieces += find(uint32_t(t)) == t;
   return pieces;

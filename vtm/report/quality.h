@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../../vtm.h"
+#include "../util/cancel.h"
 
 namespace vtm {
 
@@ -50,8 +51,9 @@ std::vector<uint32_t> boundary_triangles(const TetMesh& mesh);
 // check_mesh (the validity of a mesh) is declared in vtm.h.
 
 // The connected pieces of a mesh: tets are connected when they share a
-// facet. Requires valid vertex indices (see check_mesh).
-size_t connected_pieces(const TetMesh& mesh);
+// facet. Requires valid vertex indices (see check_mesh). Linear time;
+// cancel, if given, is polled every few thousand tets.
+size_t connected_pieces(const TetMesh& mesh, const Canceller* cancel = nullptr);
 
 // QualityReport, QualityOptions and quality_report are declared in vtm.h.
 
