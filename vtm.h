@@ -289,7 +289,11 @@ struct MeshInfo {
 // Output:  the tet mesh (positively oriented tets, boundary triangles
 //          outward), and, if info is given, the figures of the run.
 // Errors:  Error(BadInput) naming the first offending element of an invalid
-//          surface; Error(Usage) for bad options; Error(Cancelled) when the
+//          surface, or for one whose triangles differ so much in size (a
+//          wrong coordinate) that its local feature size would need more
+//          than 5 million control samples; Error(Usage) for bad options or
+//          a vertex count that would not fit in options.max_memory_bytes
+//          (naming the memory it would need); Error(Cancelled) when the
 //          progress callback returns false.
 TetMesh mesh(const Surface& surface, const Options& options = {}, MeshInfo* info = nullptr);
 
@@ -320,9 +324,10 @@ void mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& T
 // triangles written are mesh.triangles (none when empty).
 // Each file is written next to its destination under a temporary name and
 // renamed when complete, so a failure never leaves a partial file in place.
-// Throws Error (CannotCreate) when the file cannot be written, Usage for an
-// unknown extension, BadInput for an index out of range, refs of the wrong
-// size or a coordinate that is not finite.
+// Throws Error (CannotCreate) when the file cannot be written (a full disk
+// included), Usage for an unknown extension, BadInput for an index out of
+// range, refs of the wrong size or a coordinate that is not finite,
+// Cancelled when WriteOptions::cancelled says stop.
 void write_mesh(const std::string& path, const TetMesh& mesh);
 
 // Options of write_mesh.
