@@ -68,7 +68,9 @@ TEST_CASE("a far vertex: the lfs refuses the needle at once, naming the triangle
   // Uniform sizing skips the lfs: still a clear error, at once.
   vtm::Options uniform;
   uniform.gradation = 0;
-  CHECK(mesh_error(s, uniform).first == vtm::Error::Code::BadInput);
+  const auto [uniform_code, uniform_text] = mesh_error(s, uniform);
+  CHECK(uniform_code == vtm::Error::Code::BadInput);
+  CHECK(contains(uniform_text, "is a coordinate far off"));
   CHECK(seconds_since(t0) < 10);
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "../../vtm.h"
+#include "../util/format.h"
 #include "../util/random.h"
 
 namespace vtm {
@@ -28,7 +29,11 @@ std::vector<double> initial_sampling(const SizingGrid& field, size_t n, uint64_t
     if (field.inside[node])
       total += dv / (double(field.mu[node]) * field.mu[node] * field.mu[node]);
   if (!(total > 0))
-    throw Error(Error::Code::BadInput, "no sizing grid node lies inside the domain");
+    throw Error(Error::Code::BadInput,
+                format("no sizing grid node lies inside the domain: it is thinner than the grid's "
+                       "cells (%d x %d x %d nodes, %.3g apart) everywhere; is a coordinate far "
+                       "off, stretching the bounding box?",
+                       g.n[0], g.n[1], g.n[2], g.h));
   const double scale = double(n) / total;
 
   std::vector<double> points;
