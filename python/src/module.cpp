@@ -43,7 +43,9 @@ struct Callbacks {
       error.emplace();
       return false;
     }
-    if (progress.is_none()) return true;
+    // Polls (every 20 ms within a phase) only carry Ctrl-C: the user's
+    // callback hears of phases and iterations.
+    if (progress.is_none() || p.poll) return true;
     try {
       py::object answer = progress(p.phase, p.iteration, p.iterations);
       return answer.is_none() || PyObject_IsTrue(answer.ptr()) != 0;
@@ -244,8 +246,25 @@ void write_file(const std::string& path, py::handle points, py::handle tets, py:
   const vtm::TetMesh m = tet_mesh_from(points, tets, triangles, tet_refs, triangle_refs);
   vtm::WriteOptions w;
   w.msh22 = msh22;
-  py::gil_scoped_release release;
-  vtm::write_mesh(path, m, w);
+  // Ctrl-C stops a long write (the temporary file removed, an old file at
+  // path left as it was) and is raised as KeyboardInterrupt.
+  std::optional<py::error_already_set> interrupt;
+  w.cancelled = [&interrupt] {
+    py::gil_scoped_acquire gil;
+    if (!interrupt && PyErr_CheckSignals() != 0) interrupt.emplace();
+    return bool(interrupt);
+  };
+  try {
+    py::gil_scoped_release release;
+    vtm::write_mesh(path, m, w);
+  } catch (const vtm::Error&) {
+    if (interrupt) {
+      py::error_already_set e = std::move(*interrupt);
+      interrupt.reset();
+      throw e;
+    }
+    throw;
+  }
 }
 
 py::dict read_file(const std::string& path) {

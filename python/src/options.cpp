@@ -135,6 +135,10 @@ const std::vector<OptionField>& option_fields() {
                  &O::allow_self_intersections),
       integer_field("max_grid_nodes", "memory cap of the sizing grid, in nodes", &O::max_grid_nodes,
                     64, kMaxCount),
+      integer_field("max_memory_bytes",
+                    "refuse a vertex count whose estimated peak memory is above this (default: "
+                    "80% of the machine's)",
+                    &O::max_memory_bytes, 0, kMaxCount),
   };
   return fields;
 }

@@ -97,6 +97,43 @@ def test_an_exception_in_a_callback_is_raised_again():
         vtm.tetrahedralize(V, F, vertices=500, sizing=sizing)
 
 
+def test_a_budget_beyond_the_memory_is_refused_at_once():
+    start = time.time()
+    with pytest.raises(vtm.Error) as e:
+        vtm.tetrahedralize(V, F, vertices=10**9)
+    assert e.value.code == 64 and "GB" in str(e.value)
+    with pytest.raises(vtm.Error) as e:
+        vtm.tetrahedralize(V, F, vertices=5000, max_memory_bytes=10**6)
+    assert e.value.code == 64
+    assert time.time() - start < 5
+
+
+def test_ctrl_c_interrupts_a_run_in_any_phase():
+    # No callback: the library's polls (every 20 ms) carry the signal. The
+    # signal lands wherever the run is after 1.5 s.
+    script = textwrap.dedent("""
+        import sys
+        sys.path[:0] = %r
+        import vtm
+        from conftest import icosphere
+        V, F = icosphere(3)
+        print("start", flush=True)
+        try:
+            vtm.tetrahedralize(V, F, vertices=200000, threads=1)
+            print("finished", flush=True)
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+    """ % ([os.path.dirname(__file__)] + sys.path,))
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "start"
+    time.sleep(1.5)
+    sent = time.time()
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=120)
+    assert out.strip() == "interrupted"
+    assert time.time() - sent < 3.0
+
+
 def test_ctrl_c_interrupts_a_run():
     # A child process meshes a big sphere (a minute's work); SIGINT once the
     # optimisation runs must end it with KeyboardInterrupt within seconds.
