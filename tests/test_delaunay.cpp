@@ -592,7 +592,9 @@ TEST_CASE("degenerate sets: the tets do not depend on the input order or seed") 
       {"cube_surface", dcheck::gen_cube_surface(6, 0, 0)},
       {"dup_grid4", dcheck::with_duplicates(dcheck::gen_grid(4), 4)},
   };
-  for (auto& [name, base] : sets) {
+  for (auto& set : sets) {
+    const auto& name = set.first;
+    auto& base = set.second;
     CAPTURE(name);
     Delaunay A;
     REQUIRE(build_ok(A, base, name));
@@ -802,7 +804,9 @@ TEST_CASE("check_each_insertion on small sets does not throw") {
       {"dup_grid3", dcheck::with_duplicates(dcheck::gen_grid(3), 6)},
       {"layers_int", dcheck::gen_layers(3, 40, 7, true)},
   };
-  for (auto& [name, p] : sets) {
+  for (auto& set : sets) {
+    const auto& name = set.first;
+    auto& p = set.second;
     CAPTURE(name);
     Delaunay D;
     try {
@@ -932,7 +936,9 @@ TEST_CASE("API: tets_around_vertex, vertex_tet, circumcenter, counts") {
       {"grid5", dcheck::gen_grid(5)},
       {"dup_sphere5", dcheck::with_duplicates(dcheck::gen_lattice_sphere(5), 9)},
   };
-  for (auto& [name, p] : sets) {
+  for (auto& set : sets) {
+    const auto& name = set.first;
+    auto& p = set.second;
     CAPTURE(name);
     Delaunay D;
     if (!build_ok(D, p, name)) continue;

@@ -73,7 +73,11 @@ vtm::TetMesh tets_around_an_edge(int k, double h) {
 TEST_CASE("edge removal: the 3-2 flip and larger rings where they raise quality, and only there") {
   // The 3-2 flip (three thin tets become two round ones), and a ring of
   // four: the square's two triangles coned to a and b (a 4-4 flip).
-  for (const auto& [k, h, tets_after] : {std::tuple<int, double, size_t>{3, 0.8, 2}, {4, 1.0, 4}}) {
+  // (No structured binding: clang cannot capture one in CAPTURE's lambda.)
+  for (const auto& c : {std::tuple<int, double, size_t>{3, 0.8, 2}, {4, 1.0, 4}}) {
+    const int k = std::get<0>(c);
+    const double h = std::get<1>(c);
+    const size_t tets_after = std::get<2>(c);
     CAPTURE(k);
     vtm::TetMesh m = tets_around_an_edge(k, h);
     const auto before = min_mean(m);
