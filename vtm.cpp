@@ -39,6 +39,7 @@
 #include "vtm/report/quality.cpp"
 #include "vtm/io/io_mesh.cpp"
 #include "vtm/io/io_read_mesh.cpp"
+#include "vtm/io/io_read_vtu.cpp"
 
 namespace vtm {
 

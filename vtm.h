@@ -350,6 +350,9 @@ void write_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions
 // follows the extension of path (case-insensitive), all ASCII:
 //   .mesh  Medit: Vertices, Triangles, Tetrahedra (with refs)
 //   .vtk   VTK legacy unstructured grid (cells of type 10 are the tets)
+//   .vtu   VTK XML unstructured grid, one Piece, ASCII data arrays (as vtm
+//          and meshio write them): tets (10) and triangles (5), refs from
+//          the cell data array region, ref, medit:ref or gmsh:physical
 //   .msh   Gmsh 2.2 or 4.1 (physical tags as refs)
 //   .ele / .node  TetGen
 // Only tetrahedra and triangles are kept; vertices keep the file's order;

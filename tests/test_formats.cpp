@@ -230,6 +230,7 @@ TEST_CASE("every format reads back with vtm's reader, coordinates bit for bit") 
     msh22.msh22 = true;
     vtm::write_mesh(dir + "/a.mesh", m);
     vtm::write_mesh(dir + "/a.vtk", m);
+    vtm::write_mesh(dir + "/a.vtu", m);
     vtm::write_mesh(dir + "/a.msh", m);
     vtm::write_mesh(dir + "/b.msh", m, msh22);
     vtm::write_mesh(dir + "/a.ele", m);
@@ -238,6 +239,7 @@ TEST_CASE("every format reads back with vtm's reader, coordinates bit for bit") 
     CHECK(vtm_test::read_file(dir + "/b.msh").rfind("$MeshFormat\n2.2 0 8\n", 0) == 0);
     check_same_mesh(vtm::read_mesh(dir + "/a.mesh"), m, true, true);
     check_same_mesh(vtm::read_mesh(dir + "/a.vtk"), m, false, false);
+    check_same_mesh(vtm::read_mesh(dir + "/a.vtu"), m, false, true);  // region: the tet refs
     check_same_mesh(vtm::read_mesh(dir + "/a.msh"), m, true, true);
     check_same_mesh(vtm::read_mesh(dir + "/b.msh"), m, true, true);
     check_same_mesh(vtm::read_mesh(dir + "/a.ele"), m, true, true);
@@ -245,6 +247,8 @@ TEST_CASE("every format reads back with vtm's reader, coordinates bit for bit") 
     // Formats that keep the element order keep it exactly.
     CHECK(vtm::read_mesh(dir + "/a.mesh").tets == m.tets);
     CHECK(vtm::read_mesh(dir + "/a.vtk").tets == m.tets);
+    CHECK(vtm::read_mesh(dir + "/a.vtu").tets == m.tets);
+    CHECK(vtm::read_mesh(dir + "/a.vtu").tet_refs == m.tet_refs);
     const vtm::TetMesh b = vtm::read_mesh(dir + "/b.msh");
     CHECK(b.tets == m.tets);
     CHECK(b.triangles == m.triangles);
@@ -383,6 +387,7 @@ import sys, meshio
 d = sys.argv[1]
 m = meshio.read(d + "/src.mesh")
 meshio.write(d + "/mio.vtk", m, binary=False)
+meshio.write(d + "/mio.vtu", m, binary=False)
 # meshio cannot read back the MSH it writes with Medit's cell data: give it
 # gmsh's own.
 refs = m.cell_data["medit:ref"]
@@ -409,9 +414,9 @@ meshio.write(d + "/mio.ele", meshio.Mesh(m.points, [("tetra", m.cells_dict["tetr
                                 "/gmsh.vtk' >/dev/null 2>&1")
               .exit_code == 0);
 
-  const std::vector<std::string> files = {dir + "/mio.vtk", dir + "/mio.msh",  dir + "/mio.mesh",
-                                          dir + "/mio.ele", dir + "/gmsh.msh", dir + "/gmsh22.msh",
-                                          dir + "/gmsh.vtk"};
+  const std::vector<std::string> files = {dir + "/mio.vtk",    dir + "/mio.vtu", dir + "/mio.msh",
+                                          dir + "/mio.mesh",   dir + "/mio.ele", dir + "/gmsh.msh",
+                                          dir + "/gmsh22.msh", dir + "/gmsh.vtk"};
   const auto read = meshio_read(files, dir);
   for (const std::string& f : files) {
     CAPTURE(f);
@@ -422,9 +427,15 @@ meshio.write(d + "/mio.ele", meshio.Mesh(m.points, [("tetra", m.cells_dict["tetr
     if (f.find(".vtk") == std::string::npos && f.find(".ele") == std::string::npos)
       CHECK(element_set<3>(v.triangles, {}) == element_set<3>(r.cells("triangle"), {}));
     CHECK(v.num_tets() > 0);
-    if (f.find("mio") != std::string::npos) {
-      CHECK(coordinate_mismatches(v.points, m.points) == 0);  // meshio's text round-trips too
+    // meshio's text round-trips too, but in ASCII VTU (12 digits).
+    if (f.find("mio") != std::string::npos && f.find(".vtu") == std::string::npos) {
+      CHECK(coordinate_mismatches(v.points, m.points) == 0);
       CHECK(element_set<4>(v.tets, {}) == element_set<4>(m.tets, {}));
+    }
+    if (f.find("mio.vtu") != std::string::npos) {  // medit:ref as the refs
+      CHECK(element_set<4>(v.tets, v.tet_refs) == element_set<4>(m.tets, m.tet_refs));
+      CHECK(element_set<3>(v.triangles, v.triangle_refs) ==
+            element_set<3>(m.triangles, m.triangle_refs));
     }
     // gmsh's and meshio's meshes are valid tet meshes.
     vtm::TetMesh tets_only = v;
@@ -549,6 +560,102 @@ TEST_CASE("malformed VTK files") {
   CHECK(ok.triangles.empty());
 }
 
+TEST_CASE("VTU: a valid file with a comment, a triangle, a skipped cell and refs") {
+  const std::string text =
+      "<?xml version=\"1.0\"?>\n<!-- <Piece> in a comment -->\n"
+      "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n<UnstructuredGrid>\n"
+      "<Piece NumberOfPoints=\"5\" NumberOfCells=\"3\">\n<PointData/>\n"
+      "<Points><DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"ascii\">"
+      "0 0 0 1 0 0 0 1 0 0 0 1 2.5 -1e3 +7</DataArray></Points>\n<Cells>\n"
+      "<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">0 1 2 3 4 0 1 2"
+      "</DataArray>\n<DataArray type=\"Int32\" Name=\"offsets\" format='ascii'>4 5 8"
+      "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">10 1 5"
+      "</DataArray>\n</Cells>\n<CellData>\n<DataArray type=\"Float64\" Name=\"quality\" "
+      "format=\"ascii\">0.5 x y</DataArray>\n<DataArray type=\"Float64\" "
+      "Name=\"gmsh:physical\" format=\"ascii\">7 0 8.0</DataArray>\n</CellData>\n</Piece>\n"
+      "</UnstructuredGrid>\n</VTKFile>\n";
+  const vtm::TetMesh m = vtm::read_mesh_text(text, "ok.vtu", vtm::MeshFormat::Vtu);
+  CHECK(m.points == std::vector<double>{0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 2.5, -1e3, 7});
+  CHECK(m.tets == std::vector<uint32_t>{0, 1, 2, 3});
+  CHECK(m.triangles == std::vector<uint32_t>{0, 1, 2});
+  CHECK(m.tet_refs == std::vector<int>{7});
+  CHECK(m.triangle_refs == std::vector<int>{8});
+  CHECK(vtm::mesh_format_from_path("x.VTU") == vtm::MeshFormat::Vtu);
+}
+
+TEST_CASE("malformed VTU files: file:line and the problem") {
+  // Lines: 1 <VTKFile>, 2 <UnstructuredGrid>, 3 <Piece>, then the body.
+  auto piece = [](const std::string& np, const std::string& nc, const std::string& body) {
+    return "<VTKFile type=\"UnstructuredGrid\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"" +
+           np + "\" NumberOfCells=\"" + nc + "\">\n" + body +
+           "</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  };
+  // Lines 4 to 11: the DataArray tag on 5, coordinates on 6 to 9.
+  auto points = [](const std::string& xyz, const std::string& attributes) {
+    return "<Points>\n<DataArray type=\"Float64\" " + attributes + ">\n" + xyz +
+           "\n0 1 0\n0 0 1\n</DataArray>\n</Points>\n";
+  };
+  const std::string three = "NumberOfComponents=\"3\"";
+  const std::string p4 = points("0 0 0\n1 0 0", three + " format=\"ascii\"");
+  // Lines 12 to 24: the connectivity values on 15, the offsets tag on 16 and
+  // values on 18, the types tag on 19 and values on 21.
+  auto cells = [](const std::string& conn, const std::string& offsets, const std::string& types) {
+    return "<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\">\n\n" + conn +
+           "\n</DataArray><DataArray Name=\"offsets\">\n\n" + offsets +
+           "\n</DataArray><DataArray Name=\"types\">\n\n" + types + "\n</DataArray>\n\n</Cells>\n";
+  };
+  // Line 25.
+  auto region = [](const std::string& refs) {
+    return "<CellData><DataArray Name=\"region\">" + refs + "</DataArray></CellData>\n";
+  };
+  const std::string ok = piece("4", "1", p4 + cells("0 1 2 3", "4", "10"));
+  CHECK(vtm::read_mesh_text(ok, "u.vtu", vtm::MeshFormat::Vtu).tets ==
+        std::vector<uint32_t>{0, 1, 2, 3});
+  struct Bad {
+    std::string text;
+    int line;
+    std::string what;
+  };
+  const std::vector<Bad> cases = {
+      {"hello", 1, "not a VTK XML file"},
+      {"<VTKFile type=\"PolyData\">", 1, "only UnstructuredGrid"},
+      {"\n<VTKFile type=\"Unstr", 2, "unterminated value of attribute type"},
+      {"<VTKFile type=UnstructuredGrid>", 1, "is not quoted"},
+      {"<!-- open\n", 1, "unterminated <!--"},
+      {ok.substr(0, 40) + std::string(1, '\0') + ok.substr(40), 2, "binary data (a NUL byte)"},
+      {piece("-1", "0", ""), 3, "NumberOfPoints \"-1\" is not a count"},
+      {piece("4", "1", p4), 3, "lack a connectivity"},
+      {piece("4", "0", p4 + p4), 13, "a second Points array"},
+      {ok + "<Piece NumberOfPoints=\"0\" NumberOfCells=\"0\"/>", 28, "a second Piece"},
+      {piece("4", "0", points("0 0 0\n1 0 0", "format=\"binary\" " + three)), 5,
+       "only ASCII arrays"},
+      {piece("4", "0", points("0 0 0\n1 0 0", "")), 5, "NumberOfComponents=\"3\""},
+      {piece("4", "0", points("0 0 0\n1 0 y", three)), 7, "z coordinate of point 1, found \"y\""},
+      {piece("4", "0", points("0 0 0\n1 0 1e999", three)), 7, "out of the range of double"},
+      {piece("4", "0", points("0 0 0", three)), 5, "holds 9 coordinates, not 3 x 4"},
+      {piece("3", "0", p4), 9, "more coordinates than the 3 points"},
+      {piece("4", "1", p4 + cells("0 1 2 4", "4", "10")), 15,
+       "point of connectivity entry 3: index 4 is out of range (0..3)"},
+      {piece("4", "2", p4 + cells("0 1 2 3", "4 3", "10 10")), 18, "must be non-decreasing"},
+      {piece("4", "1", p4 + cells("0 1 2 3", "3", "10")), 16,
+       "the last offset (3) is not the connectivity size 4"},
+      {piece("4", "1", p4 + cells("0 1 2", "3", "10")), 19,
+       "cell 0 of type 10 has 3 points, not 4"},
+      {piece("4", "2", p4 + cells("0 1 2 3", "4 4", "10")), 19,
+       "the types array holds 1 values, not the 2 cells"},
+      {piece("4", "1", p4 + cells("0 1 2 3", "4", "10 10")), 21, "more types than the 1 cells"},
+      {piece("4", "1", p4 + cells("0 1 2 3", "4", "10") + region("1.5")), 25,
+       "the region of cell 0 is not an integer (\"1.5\")"},
+      {piece("4", "2", p4 + cells("0 1 2 3", "4 4", "10 1") + region("1")), 25,
+       "the ref array holds 1 values, not the 2 cells"},
+      {piece("4", "0", p4) + "<AppendedData encoding=\"raw\">_<<", 15,
+       "appended (binary) data cannot be read"},
+  };
+  for (const Bad& c : cases)
+    bad_text(c.text, vtm::MeshFormat::Vtu, "u.vtu", "u.vtu:" + std::to_string(c.line) + ":",
+             c.what);
+}
+
 TEST_CASE("malformed Gmsh files") {
   const auto G = vtm::MeshFormat::Msh;
   const std::string h22 = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
@@ -632,6 +739,7 @@ TEST_CASE("malformed TetGen files") {
 TEST_CASE("read_mesh: formats by extension, unreadable files") {
   CHECK(vtm::mesh_format_from_path("a/b.MESH") == vtm::MeshFormat::Medit);
   CHECK(vtm::mesh_format_from_path("b.vtk") == vtm::MeshFormat::Vtk);
+  CHECK(vtm::mesh_format_from_path("b.vtu") == vtm::MeshFormat::Vtu);
   CHECK(vtm::mesh_format_from_path("b.msh") == vtm::MeshFormat::Msh);
   CHECK(vtm::mesh_format_from_path("b.ele") == vtm::MeshFormat::TetGen);
   CHECK(vtm::mesh_format_from_path("b.node") == vtm::MeshFormat::TetGen);
@@ -668,6 +776,7 @@ TEST_CASE("truncated and mutated files read or fail with BadInput, never anythin
   msh22.msh22 = true;
   vtm::write_mesh(dir + "/c.mesh", m);
   vtm::write_mesh(dir + "/c.vtk", m);
+  vtm::write_mesh(dir + "/c.vtu", m);
   vtm::write_mesh(dir + "/c.msh", m);
   vtm::write_mesh(dir + "/c22.msh", m, msh22);
   vtm::write_mesh(dir + "/c.ele", m);
@@ -676,10 +785,10 @@ TEST_CASE("truncated and mutated files read or fail with BadInput, never anythin
     vtm::MeshFormat format;
   };
   const std::vector<Case> cases = {
-      {"c.mesh", vtm::MeshFormat::Medit}, {"c.vtk", vtm::MeshFormat::Vtk},
-      {"c.msh", vtm::MeshFormat::Msh},    {"c22.msh", vtm::MeshFormat::Msh},
-      {"c.ele", vtm::MeshFormat::TetGen}, {"c.node", vtm::MeshFormat::TetGen},
-      {"c.face", vtm::MeshFormat::TetGen}};
+      {"c.mesh", vtm::MeshFormat::Medit},  {"c.vtk", vtm::MeshFormat::Vtk},
+      {"c.vtu", vtm::MeshFormat::Vtu},     {"c.msh", vtm::MeshFormat::Msh},
+      {"c22.msh", vtm::MeshFormat::Msh},   {"c.ele", vtm::MeshFormat::TetGen},
+      {"c.node", vtm::MeshFormat::TetGen}, {"c.face", vtm::MeshFormat::TetGen}};
   const std::string node = vtm_test::read_file(dir + "/c.node"),
                     ele = vtm_test::read_file(dir + "/c.ele"),
                     face = vtm_test::read_file(dir + "/c.face");

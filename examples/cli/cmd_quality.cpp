@@ -1,5 +1,5 @@
 // `vtm quality MESH [--surface SURFACE] [--json] [-q]`: the quality figures
-// and the validity of an existing tet mesh (Medit .mesh, VTK .vtk, Gmsh .msh
+// and the validity of an existing tet mesh (Medit .mesh, VTK .vtk / .vtu, Gmsh .msh
 // 4.1 or 2.2, TetGen .ele/.node), in the same report as `vtm mesh` prints,
 // so meshes of different meshers can be compared.
 //
@@ -30,8 +30,9 @@ const char* kQualityHelp =
     "boundary are noted, not counted as invalid (other meshers list surface\n"
     "triangles with their own orientation).\n"
     "\n"
-    "  MESH                 .mesh (Medit), .vtk (VTK legacy ASCII), .msh (Gmsh 4.1\n"
-    "                       or 2.2 ASCII), .ele or .node (TetGen, with .face if any)\n"
+    "  MESH                 .mesh (Medit), .vtk (VTK legacy ASCII), .vtu (VTK XML,\n"
+    "                       ASCII arrays), .msh (Gmsh 4.1 or 2.2 ASCII), .ele or\n"
+    "                       .node (TetGen, with .face if any)\n"
     "  --surface SURFACE    also measure the distance between the mesh boundary and\n"
     "                       this surface (OFF, OBJ, STL, PLY), in % of its bounding-\n"
     "                       box diagonal\n"

@@ -31,7 +31,7 @@ const char* kHelp =
     "                 SURFACE ('vtm mesh --help' lists the options)\n"
     "  quality MESH [--surface SURFACE] [--json] [-q]\n"
     "                 quality figures and validity of a tet mesh (.mesh, .vtk,\n"
-    "                 .msh, TetGen .ele)\n"
+    "                 .vtu, .msh, TetGen .ele)\n"
     "  demo [-o OUT.mesh]\n"
     "                 the built-in demonstration (see README)\n"
     "\n"

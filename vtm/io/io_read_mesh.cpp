@@ -1,6 +1,6 @@
 // Compiled as part of vtm.cpp. Readers of tetrahedral meshes (io_read_mesh.h):
 // Medit .mesh, VTK legacy .vtk, Gmsh .msh 4.1 and 2.2, TetGen
-// .node/.ele/.face, all ASCII.
+// .node/.ele/.face, all ASCII (VTK XML .vtu: io_read_vtu.cpp).
 //
 // The whole file is read into memory and parsed with std::from_chars. Every
 // count read from a file is checked against the bytes that remain before
@@ -34,6 +34,8 @@ using text_scan::lower_extension;
 using text_scan::quoted;
 using text_scan::read_file_bytes;
 using text_scan::Token;
+// What the value helpers below need of a cursor: its messages.
+using Cursor = text_scan::TextCursor;
 
 // The shared cursor as the mesh readers use it: the whole text after a
 // byte order mark, line 1 first, refused when it holds a NUL byte;
@@ -83,7 +85,7 @@ struct What {
 };
 
 // A token as a finite double.
-double to_real(const Lexer& lx, const Token& t, const What& what) {
+double to_real(const Cursor& lx, const Token& t, const What& what) {
   double v = 0;
   std::errc ec{};
   if (text_scan::parse_token(t.text, v, &ec)) {
@@ -97,7 +99,7 @@ double to_real(const Lexer& lx, const Token& t, const What& what) {
 }
 
 // A token as an integer.
-int64_t to_int(const Lexer& lx, const Token& t, const What& what) {
+int64_t to_int(const Cursor& lx, const Token& t, const What& what) {
   int64_t v = 0;
   std::errc ec{};
   if (text_scan::parse_token(t.text, v, &ec)) return v;
@@ -105,16 +107,25 @@ int64_t to_int(const Lexer& lx, const Token& t, const What& what) {
 }
 
 // A ref (an int).
-int to_ref(const Lexer& lx, const Token& t, const What& what) {
+int to_ref(const Cursor& lx, const Token& t, const What& what) {
   const int64_t v = to_int(lx, t, what);
   if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
     lx.fail_integer(t.line, what.str(), t.text, std::errc::result_out_of_range);
   return int(v);
 }
 
+// A ref written as a number that must be an integer ("3" or "3.0": TetGen
+// attributes and floating-point ref arrays hold them so).
+int to_integral_ref(const Cursor& lx, const Token& t, const What& what) {
+  const double r = to_real(lx, t, what);
+  if (r != std::floor(r) || std::fabs(r) > double(std::numeric_limits<int>::max()))
+    lx.fail(t.line, "the " + what.str() + " is not an integer (" + quoted(t.text) + ")");
+  return int(r);
+}
+
 // A count of items that need at least min_bytes each in the rest of the
 // file, so nothing large is reserved from a count the file cannot hold.
-uint64_t to_count(const Lexer& lx, const Token& t, const What& what, size_t min_bytes,
+uint64_t to_count(const Cursor& lx, const Token& t, const What& what, size_t min_bytes,
                   uint64_t max = kMaxVertices) {
   const int64_t v = to_int(lx, t, what);
   if (v < 0) lx.fail(t.line, "negative " + what.str() + " " + quoted(t.text));
@@ -130,7 +141,7 @@ uint64_t to_count(const Lexer& lx, const Token& t, const What& what, size_t min_
 }
 
 // A vertex index in [base, base + nv), returned 0-based.
-uint32_t to_index(const Lexer& lx, const Token& t, const What& what, int64_t base, size_t nv) {
+uint32_t to_index(const Cursor& lx, const Token& t, const What& what, int64_t base, size_t nv) {
   const int64_t v = to_int(lx, t, what);
   if (v < base || v - base >= int64_t(nv))
     lx.fail(t.line, what.str() + ": index " + std::to_string(v) + " is out of range (" +
@@ -776,12 +787,8 @@ void read_tetgen_tets(const std::string& text, const std::string& name, int64_t 
       if (c < 4) m.tets[4 * i + c] = v;  // the corners; the rest are edge midpoints
     }
     if (attrs) {
-      const Token& a = l[1 + size_t(per)];
-      const double r = to_real(lx, a, What("region attribute", "tetrahedron", l[0].text));
-      if (r != std::floor(r) || std::fabs(r) > double(std::numeric_limits<int>::max()))
-        lx.fail(a.line, "the region attribute of tetrahedron " + std::string(l[0].text) +
-                            " is not an integer (" + quoted(a.text) + ")");
-      m.tet_refs[i] = int(r);
+      m.tet_refs[i] = to_integral_ref(lx, l[1 + size_t(per)],
+                                      What("region attribute", "tetrahedron", l[0].text));
     }
   }
 }
@@ -831,11 +838,17 @@ MeshFormat mesh_format_from_path(const std::string& path) {
   const std::string ext = text_scan::lower_extension(path);
   if (ext == ".mesh") return MeshFormat::Medit;
   if (ext == ".vtk") return MeshFormat::Vtk;
+  if (ext == ".vtu") return MeshFormat::Vtu;
   if (ext == ".msh") return MeshFormat::Msh;
   if (ext == ".ele" || ext == ".node") return MeshFormat::TetGen;
   throw Error(Error::Code::Usage,
               "unknown mesh format for " + path +
-                  " (known extensions: .mesh, .vtk, .msh, .ele or .node for TetGen)");
+                  " (known extensions: .mesh, .vtk, .vtu, .msh, .ele or .node for TetGen)");
+}
+
+// Defined in io_read_vtu.cpp, included after this file.
+namespace io_read_vtu_detail {
+TetMesh read_vtu(const std::string& text, const std::string& name);
 }
 
 TetMesh read_mesh_text(const std::string& text, const std::string& name, MeshFormat format) {
@@ -845,6 +858,8 @@ TetMesh read_mesh_text(const std::string& text, const std::string& name, MeshFor
       return read_medit(text, name);
     case MeshFormat::Vtk:
       return read_vtk(text, name);
+    case MeshFormat::Vtu:
+      return io_read_vtu_detail::read_vtu(text, name);
     case MeshFormat::Msh:
       return read_gmsh(text, name);
     case MeshFormat::TetGen:

@@ -1,6 +1,6 @@
 // Reading tetrahedral meshes written by vtm or by other meshers, for
-// `vtm quality`: Medit .mesh, VTK legacy .vtk, Gmsh .msh (4.1 and 2.2) and
-// TetGen .node/.ele/.face, all ASCII. Only tetrahedra and triangles are
+// `vtm quality`: Medit .mesh, VTK legacy .vtk and XML .vtu, Gmsh .msh (4.1
+// and 2.2) and TetGen .node/.ele/.face, all ASCII. Only tetrahedra and triangles are
 // kept; other elements are skipped. Vertices keep the file's order; the refs
 // arrays of the result are left empty when every ref is 0 (TetMesh's
 // convention). Nothing is validated beyond the syntax and the index ranges:
@@ -13,10 +13,10 @@
 
 namespace vtm {
 
-enum class MeshFormat { Medit, Vtk, Msh, TetGen };
+enum class MeshFormat { Medit, Vtk, Vtu, Msh, TetGen };
 
 // The format named by the extension of path (case-insensitive: .mesh, .vtk,
-// .msh, .ele or .node for TetGen). Throws Error(Usage) listing the known
+// .vtu, .msh, .ele or .node for TetGen). Throws Error(Usage) listing the known
 // extensions otherwise.
 MeshFormat mesh_format_from_path(const std::string& path);
 
@@ -27,6 +27,11 @@ MeshFormat mesh_format_from_path(const std::string& path);
 //   VTK:   ASCII UNSTRUCTURED_GRID, legacy CELLS or 5.x OFFSETS and
 //          CONNECTIVITY; cells of type 10 are the tets (refs 0), other
 //          cells are skipped; data after CELL_TYPES is ignored.
+//   VTU:   VTK XML UnstructuredGrid, one Piece, ASCII DataArrays: Points,
+//          Cells connectivity / offsets / types (10 tets, 5 triangles,
+//          other cells skipped); refs from the CellData array named region,
+//          ref, medit:ref or gmsh:physical (integers, possibly written as
+//          floats), if any; binary and appended data are refused.
 //   Gmsh:  2.2 (physical tag as ref) or 4.1 (the entity's first physical
 //          tag as ref, 0 without); element types 4 (tets) and 2 (triangles),
 //          other elements are skipped.

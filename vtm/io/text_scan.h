@@ -140,9 +140,13 @@ class TextCursor {
   // for messages only.
   TextCursor(const std::string& bytes, size_t start, size_t line, const std::string& name,
              TextSyntax syntax)
+      : TextCursor(bytes, start, bytes.size(), line, name, syntax) {}
+  // Only bytes[start..stop) (e.g. the content of one XML element).
+  TextCursor(const std::string& bytes, size_t start, size_t stop, size_t line,
+             const std::string& name, TextSyntax syntax)
       : begin_(bytes.data()),
         p_(bytes.data() + start),
-        end_(bytes.data() + bytes.size()),
+        end_(bytes.data() + stop),
         line_(line),
         name_(name),
         syntax_(syntax) {}
