@@ -9,6 +9,17 @@
 #                  `pip install --no-build-isolation ./python` installs it)
 #   make sweep     the CLI on every model of CGAL's demo data, a row each
 #                  (bench/sweep.cpp; options in SWEEP_FLAGS='--only joint --cgal')
+#   make sanitize  the tests built with AddressSanitizer and UBSan (clang++-14,
+#                  -Werror, build-asan/) and run; SANITIZE_TESTS='test_formats'
+#                  for some
+#   make fuzz      the libFuzzer targets of tests/fuzz/, one per reader and one
+#                  for the whole pipeline, built on the same objects into
+#                  build-asan/fuzz/ and run FUZZ_SECONDS (60) seconds each on a
+#                  scratch copy of their seed corpus (tests/fuzz/corpus/);
+#                  FUZZ_TARGETS='off vtu' for some, FUZZ_RUNS=N for N
+#                  executions each instead
+#   make tsan      the threaded tests under ThreadSanitizer (build-tsan/);
+#                  TSAN_TESTS='test_parallel' for some
 #   make clean
 #
 # CXXFLAGS, CPPFLAGS and LDFLAGS are yours: `make CXXFLAGS='-O3 -march=native'`
@@ -41,7 +52,8 @@ SWEEP_BIN  := $(BUILD)/bench/sweep
 
 COMPILE = $(CXX) $(VTM_CPPFLAGS) $(CPPFLAGS) $(VTM_CXXFLAGS) $(CXXFLAGS)
 
-.PHONY: all demo docs test bench sweep clean deps tests benches python python-module
+.PHONY: all demo docs test bench sweep clean deps tests benches python python-module fuzz \
+        fuzz-targets sanitize tsan
 .DEFAULT_GOAL := all
 
 all: $(BUILD)/vtm $(BUILD)/libvtm.a $(BUILD)/examples/mesh_sphere
@@ -159,6 +171,69 @@ sweep:
 	  tar -xzf $(CGAL_DATA) -C $(BUILD)/cgal-data.part && \
 	  rm -rf $(BUILD)/cgal-data && mv $(BUILD)/cgal-data.part $(BUILD)/cgal-data; fi
 	$(SWEEP_BIN) --models $(BUILD)/cgal-data/data/meshes $(SWEEP_FLAGS)
+
+# Sanitizers and fuzzing: the rules above in their own build directories,
+# compiled by clang++-14 (Debian clang-14 and libclang-rt-14-dev: install-deps
+# --fuzz) at -O1 with frame pointers for readable reports. The ASan build
+# carries libFuzzer's coverage instrumentation (fuzzer-no-link), so that the
+# sanitized tests and the fuzz targets share its objects; -Werror makes it the
+# clang warnings check too.
+SAN_CXX    ?= clang++-14
+SAN_FLAGS  := -O1 -g -fno-omit-frame-pointer
+ASAN_FLAGS := $(SAN_FLAGS) -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+              -fsanitize=fuzzer-no-link -Werror
+TSAN_FLAGS := $(SAN_FLAGS) -fsanitize=thread
+SAN_ENV    := ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+TSAN_ENV   := TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+ASAN_BUILD ?= build-asan
+TSAN_BUILD ?= build-tsan
+
+FUZZ_SECONDS ?= 60
+FUZZ_READERS := off obj stl_ascii stl_binary ply_ascii ply_binary_le ply_binary_be medit vtk vtu \
+                msh22 msh41 tetgen points points_node
+FUZZ_TARGETS ?= $(FUZZ_READERS) pipeline
+FUZZ_BIN     := $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz_%)
+FUZZ_DEPS    := tests/fuzz/fuzz_check.h $(BUILD)/libvtm.a
+
+fuzz-targets: $(FUZZ_BIN)
+
+$(BUILD)/fuzz/fuzz_pipeline: tests/fuzz/fuzz_pipeline.cpp $(FUZZ_DEPS)
+	@mkdir -p $(@D)
+	$(COMPILE) -fsanitize=fuzzer $< $(BUILD)/libvtm.a -o $@ $(VTM_LDLIBS)
+
+# One binary per reader from one source: VTM_FUZZ_TARGET picks the reader.
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_readers.cpp $(BUILD)/obj/examples/cli/point_file.o $(FUZZ_DEPS)
+	@mkdir -p $(@D)
+	$(COMPILE) -fsanitize=fuzzer -DVTM_FUZZ_TARGET='"$*"' $< \
+	  $(BUILD)/obj/examples/cli/point_file.o $(BUILD)/libvtm.a -o $@ $(VTM_LDLIBS)
+
+fuzz:
+	@scripts/install-deps --fuzz
+	@$(MAKE) --no-print-directory BUILD=$(ASAN_BUILD) CXX=$(SAN_CXX) CXXFLAGS='$(ASAN_FLAGS)' \
+	  FUZZ_TARGETS='$(FUZZ_TARGETS)' fuzz-targets
+	scripts/run-fuzz $(ASAN_BUILD)/fuzz $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
+# The whole test suite (or SANITIZE_TESTS) under ASan and UBSan, the CLI
+# tests driving the sanitized CLI.
+SANITIZE_TESTS ?= $(TEST_SRC:tests/%.cpp=%)
+sanitize:
+	@scripts/install-deps --fuzz
+	@$(MAKE) --no-print-directory BUILD=$(ASAN_BUILD) CXX=$(SAN_CXX) CXXFLAGS='$(ASAN_FLAGS)' \
+	  $(SANITIZE_TESTS:%=$(ASAN_BUILD)/tests/%) $(ASAN_BUILD)/vtm
+	@$(SAN_ENV) VTM_BIN=$(ASAN_BUILD)/vtm scripts/run-tests $(SANITIZE_TESTS:%=$(ASAN_BUILD)/tests/%)
+
+# The tests that run threads, filtered to their threaded cases: the parallel
+# loops, the Delaunay's threaded vertex graph and streamed rebuild, the
+# mesher on 1, 2 and 3 threads (which streams its Delaunay rebuilds too).
+TSAN_TESTS ?= test_parallel test_delaunay test_mesh
+TSAN_ARGS_test_delaunay := -tc='vertex_graph*,rebuild streamed*'
+TSAN_ARGS_test_mesh     := -tc='bit for bit on 1*'
+tsan:
+	@scripts/install-deps --fuzz
+	@$(MAKE) --no-print-directory BUILD=$(TSAN_BUILD) CXX=$(SAN_CXX) CXXFLAGS='$(TSAN_FLAGS)' \
+	  $(TSAN_TESTS:%=$(TSAN_BUILD)/tests/%)
+	@$(foreach t,$(TSAN_TESTS),echo "== $(t) $(TSAN_ARGS_$(t))" && \
+	  $(TSAN_ENV) $(TSAN_BUILD)/tests/$(t) $(TSAN_ARGS_$(t)) &&) true
 
 clean:
 	rm -rf $(BUILD) demo.mesh

@@ -147,8 +147,9 @@ bool read_plain_xyz(const std::string& text, std::vector<double>& out) {
 
 }  // namespace
 
-std::vector<double> read_points(const std::string& path) {
-  const std::string text = slurp(path);
+std::vector<double> read_points(const std::string& path) { return parse_points(slurp(path), path); }
+
+std::vector<double> parse_points(const std::string& text, const std::string& path) {
   std::vector<double> xyz;
   if (!ends_with(path, ".node") && read_plain_xyz(text, xyz)) return xyz;
   xyz.clear();

@@ -14,4 +14,8 @@ namespace vtm_cli {
 // non-finite coordinate.
 std::vector<double> read_points(const std::string& path);
 
+// The same on a file's text already in memory; path names the format
+// (".node" or not) and the file in messages.
+std::vector<double> parse_points(const std::string& text, const std::string& path);
+
 }  // namespace vtm_cli
