@@ -569,8 +569,11 @@ TetMesh extract_with_refill(const MeshContext& c, size_t n, Optimisation& run,
     for (size_t v = 0; v < used.size(); ++v)
       if (used[v]) kept.insert(kept.end(), &run.points[3 * v], &run.points[3 * v] + 3);
     kept.insert(kept.end(), sites.begin(), sites.end());
+    // Too few points for a Delaunay: nothing left to refill from.
+    if (kept.size() < 3 * 4) break;
     run.points = std::move(kept);
     run.owners.clear();
+    std::vector<uint8_t> kinds_before = run.kinds;  // those of source, if the round fails
     OdtOptions o = run.odt;
     o.max_iterations = kRefillIterations;
     o.selective_move = 0;
@@ -586,9 +589,20 @@ TetMesh extract_with_refill(const MeshContext& c, size_t n, Optimisation& run,
       throw Error(Error::Code::Internal, std::string("Delaunay: ") + e.what());
     }
     info.refilled_vertices += sites.size() / 3;
-    extract = ExtractStats();
-    result = extract_mesh(run.dt, run.points, tree, kKeepDistance, &extract, &source, threads,
-                          components, cancel);
+    ExtractStats again_stats;
+    std::vector<uint32_t> again_source;
+    TetMesh again_mesh = extract_mesh(run.dt, run.points, tree, kKeepDistance, &again_stats,
+                                      &again_source, threads, components, cancel);
+    // A round that loses every tet (a domain too sharp for its sites, e.g.
+    // a needle-like tetrahedron without feature detection: the pipeline
+    // fuzzer's) keeps the last mesh; vtm::mesh's budget retries take over.
+    if (again_mesh.tets.empty() && !result.tets.empty()) {
+      run.kinds = std::move(kinds_before);
+      break;
+    }
+    extract = again_stats;
+    source = std::move(again_source);
+    result = std::move(again_mesh);
   }
   info.dropped_vertices = extract.unused_vertices;
   info.islands_dropped = extract.islands_dropped;
@@ -739,6 +753,9 @@ TetMesh mesh_checked(const Surface& input, const Options& options, MeshInfo* inf
     }
     info.budget_retries = retry;
   }
+  if (result.tets.empty())
+    throw Error(Error::Code::Internal, "mesh: the extraction kept no tets of the domain at " +
+                                           std::to_string(wanted) + " vertices");
   info.warnings =
       result_warnings(result, domain.report, info.sites, info.edge_scale, tracker.cancel());
   info.seconds = clock.seconds();
