@@ -97,7 +97,10 @@ TEST_CASE("memory: a budget or an edge length that does not fit is refused befor
   const auto t0 = Clock::now();
   vtm::Options o;
   o.vertices = 1000000000;
-  auto [code, text] = mesh_error(torus, o);
+  // Not a structured binding: clang cannot capture one in CAPTURE.
+  vtm::Error::Code code;
+  std::string text;
+  std::tie(code, text) = mesh_error(torus, o);
   CAPTURE(text);
   CHECK(code == vtm::Error::Code::Usage);
   CHECK(contains(text, "1000000000 vertices"));
