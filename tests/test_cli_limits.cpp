@@ -121,6 +121,18 @@ TEST_CASE("vtm mesh: what does not fit in memory is refused before it starts, na
   CHECK(run_vtm(mesh + "-n 300 --max-memory 1").exit_code == 0);
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 TEST_CASE("headers announcing billions of elements are refused without allocating") {
   const std::string dir = vtm_test::temp_dir("cli_headers");
   struct Case {
@@ -147,9 +159,11 @@ TEST_CASE("headers announcing billions of elements are refused without allocatin
     CAPTURE(path);
     write_file(path, c.text);
     // Under a 1 GB address space: a reservation from the count would fail
-    // (out of memory, exit 70), not give the bad-input exit 65.
-    const auto r = run_command("ulimit -v 1000000; " + vtm_test::vtm_bin() + " " + c.command + " " +
-                               path + " 2>&1");
+    // (out of memory, exit 70), not give the bad-input exit 65. Not under
+    // AddressSanitizer, which reserves terabytes of shadow memory at start
+    // (its allocator aborts on a huge allocation instead).
+    const auto r = run_command(std::string(kAddressSanitizer ? "" : "ulimit -v 1000000; ") +
+                               vtm_test::vtm_bin() + " " + c.command + " " + path + " 2>&1");
     CHECK(r.exit_code == 65);
     CAPTURE(r.out);
     CHECK(contains(r.out, "3000000000"));
