@@ -29,6 +29,14 @@ void raise_vtm_error(const vtm::Error& e) {
   PyErr_SetObject(g_error_type, error.ptr());
 }
 
+// Raises a Python exception kept from a callback, if there is one.
+void raise_if_kept(std::optional<py::error_already_set>& kept) {
+  if (!kept) return;
+  py::error_already_set e = std::move(*kept);
+  kept.reset();
+  throw e;
+}
+
 // What the Python callbacks of one run share: the callables and the first
 // Python exception raised in them (or KeyboardInterrupt), kept to be raised
 // again once vtm::mesh has returned. Only touched with the GIL held.
@@ -70,13 +78,7 @@ struct Callbacks {
     }
   }
 
-  // Raises the kept Python exception, if any.
-  void raise_kept() {
-    if (!error) return;
-    py::error_already_set e = std::move(*error);
-    error.reset();
-    throw e;
-  }
+  void raise_kept() { raise_if_kept(error); }
 };
 
 vtm::Surface surface_from(py::handle V, py::handle F) {
@@ -258,11 +260,7 @@ void write_file(const std::string& path, py::handle points, py::handle tets, py:
     py::gil_scoped_release release;
     vtm::write_mesh(path, m, w);
   } catch (const vtm::Error&) {
-    if (interrupt) {
-      py::error_already_set e = std::move(*interrupt);
-      interrupt.reset();
-      throw e;
-    }
+    raise_if_kept(interrupt);  // Ctrl-C is the cause
     throw;
   }
 }

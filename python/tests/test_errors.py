@@ -108,59 +108,53 @@ def test_a_budget_beyond_the_memory_is_refused_at_once():
     assert time.time() - start < 5
 
 
-def test_ctrl_c_interrupts_a_run_in_any_phase():
-    # No callback: the library's polls (every 20 ms) carry the signal. The
-    # signal lands wherever the run is after 1.5 s.
-    script = textwrap.dedent("""
-        import sys
-        sys.path[:0] = %r
-        import vtm
-        from conftest import icosphere
-        V, F = icosphere(3)
-        print("start", flush=True)
+def interrupt_child(body, ready, wait):
+    """Runs `body` (Python code meshing with vtm, which prints `ready` when
+    it is under way) in a child process, sends SIGINT `wait` seconds after
+    that line, and returns the child's last output and the seconds from the
+    signal to the child's end."""
+    script = "import sys\nsys.path[:0] = %r\nimport vtm\nfrom conftest import icosphere\n" % (
+        [os.path.dirname(__file__)] + sys.path) + textwrap.dedent(body) + textwrap.dedent("""
         try:
-            vtm.tetrahedralize(V, F, vertices=200000, threads=1)
+            run()
             print("finished", flush=True)
         except KeyboardInterrupt:
             print("interrupted", flush=True)
-    """ % ([os.path.dirname(__file__)] + sys.path,))
+    """)
     child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
-    assert child.stdout.readline().strip() == "start"
-    time.sleep(1.5)
+    assert child.stdout.readline().strip() == ready
+    time.sleep(wait)
     sent = time.time()
     child.send_signal(signal.SIGINT)
     out, _ = child.communicate(timeout=120)
-    assert out.strip() == "interrupted"
-    assert time.time() - sent < 3.0
+    return out.strip(), time.time() - sent
+
+
+def test_ctrl_c_interrupts_a_run_in_any_phase():
+    # No callback: the library's polls (every 20 ms) carry the signal,
+    # wherever the run is 1.5 s after it started.
+    out, seconds = interrupt_child("""
+        def run():
+            V, F = icosphere(3)
+            print("start", flush=True)
+            vtm.tetrahedralize(V, F, vertices=200000, threads=1)
+    """, "start", 1.5)
+    assert out == "interrupted" and seconds < 3.0
 
 
 def test_ctrl_c_interrupts_a_run():
-    # A child process meshes a big sphere (a minute's work); SIGINT once the
-    # optimisation runs must end it with KeyboardInterrupt within seconds.
-    script = textwrap.dedent("""
-        import sys
-        sys.path[:0] = %r
-        import vtm
-        from conftest import icosphere
-
+    # SIGINT once the optimisation of a minute's work runs (a callback
+    # tells when) ends it with KeyboardInterrupt within seconds.
+    out, seconds = interrupt_child("""
         def progress(phase, it, n):
             if phase == "optimise" and it == 1:
                 print("optimising", flush=True)
 
-        try:
+        def run():
             vtm.tetrahedralize(*icosphere(3), vertices=40000, iterations=200,
                                threads=1, progress=progress)
-            print("finished", flush=True)
-        except KeyboardInterrupt:
-            print("interrupted", flush=True)
-    """ % ([os.path.dirname(__file__)] + sys.path,))
-    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
-    assert child.stdout.readline().strip() == "optimising"
-    sent = time.time()
-    child.send_signal(signal.SIGINT)
-    out, _ = child.communicate(timeout=120)
-    assert out.strip() == "interrupted"
-    assert time.time() - sent < 5.0
+    """, "optimising", 0)
+    assert out == "interrupted" and seconds < 5.0
 
 
 def test_the_gil_is_released_while_meshing():
@@ -181,9 +175,9 @@ def test_the_gil_is_released_while_meshing():
         end = time.time()
         done.set()
         other.join()
-    during = [t for t in ticks if start + 0.1 < t < end - 0.1]
-    # The other thread kept running through the mesh: ticks all along.
+    # The other thread kept running through the mesh: ticks all along, none
+    # more than 0.25 s apart (a held GIL would stop it for the whole run).
     assert end - start > 0.5
-    assert len(during) > 0.2 * (end - start - 0.2) / 0.001 * 0.1
-    gaps = np.diff(during)
-    assert gaps.max() < 0.25
+    during = [start] + [t for t in ticks if start < t < end] + [end]
+    assert len(during) > 100
+    assert np.diff(during).max() < 0.25
