@@ -190,6 +190,14 @@ struct Options {
   int threads = 0;
   // Proceed on a self-intersecting input (at the user's own risk).
   bool allow_self_intersections = false;
+  // Mesh an input that fails the validation (self-intersections, holes,
+  // overlapping shells, non-manifold edges and vertices, inconsistent
+  // orientation) as the solid where the generalized winding number of its
+  // triangles is at least 1/2 (README, "Imperfect surfaces"). Triangles that
+  // do not bound that solid are dropped, holes closed. A valid input is
+  // meshed as without it, bit for bit. An input with no such solid (an
+  // open sheet) is refused.
+  bool repair = false;
   // Memory cap of the sizing grid, in nodes (about 20 bytes each while the
   // fast marching runs). The grid has about 16 nodes per vertex of the
   // budget (at least 48^3), never more than this.

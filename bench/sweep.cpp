@@ -5,7 +5,8 @@
 //
 // Usage:
 //   sweep [--models DIR] [-n N] [-k K] [--only A,B,...] [--cgal] [--timeout S]
-//         [--jobs J] [--vtm PATH] [--keep DIR] [--csv FILE] [-- FLAGS...]
+//         [--jobs J] [--vtm PATH] [--keep DIR] [--csv FILE] [--repair]
+//         [-- FLAGS...]
 //
 //   --models DIR  the *.off files of DIR, in name order (default
 //                 build/cgal-data/data/meshes, where `make sweep` puts them)
@@ -22,6 +23,11 @@
 //   --keep DIR    keep each model's mesh, JSON, stdout and stderr in DIR
 //                 (default: a temporary directory, removed at the end)
 //   --csv FILE    also the rows as CSV, one line per model, for scripts
+//   --repair      the models check_surface refuses only (the others are
+//                 skipped, counted in the summary), meshed with `vtm mesh
+//                 --repair`; the input's volume and pieces are those of
+//                 {w >= 1/2} as vtm::repair_boundary counts them, the
+//                 distance is to the boundary it keeps (with its holes' caps)
 //   -- FLAGS...   everything after -- goes to `vtm mesh` verbatim
 //
 // Per model M.off (T: the temporary or --keep directory):
@@ -122,6 +128,7 @@
 #include "vtm.h"
 #include "vtm/io/io_read_mesh.h"
 #include "vtm/report/quality.h"
+#include "vtm/domain/repair.h"
 #include "vtm/domain/surface_check.h"
 
 namespace {
@@ -142,6 +149,7 @@ struct Config {
   double timeout = 600;
   int jobs = 1;
   bool cgal = false;
+  bool repair = false;
   std::vector<std::string> only, flags;
 };
 
@@ -149,6 +157,7 @@ struct Config {
 struct Row {
   char name[128] = "";
   bool refused = false;
+  bool skipped = false;       // --repair: a valid model
   char note[320] = "";        // the refusal, or the first line of stderr that is no warning
   char mesh_error[256] = "";  // why the mesh could not be read back
   // the CLI
@@ -297,12 +306,28 @@ void run_cgal_peer(const Config& cfg, const std::string& path, Row& row) {
 void measure(const Config& cfg, const std::string& name, const std::string& path, Row& row) {
   vtm::Surface input;
   vtm::SurfaceReport report;
+  bool valid = false;
   try {
     input = vtm::read_surface(path);
-    report = vtm::check_surface(input);
+    try {
+      report = vtm::check_surface(input);
+      valid = true;
+    } catch (const vtm::Error&) {
+      if (!cfg.repair) throw;
+    }
+    if (cfg.repair && !valid) {  // {w >= 1/2}, bounded by what the repair keeps
+      const vtm::RepairedBoundary rb = vtm::repair_boundary(input);
+      input = rb.boundary;
+      report.volume = rb.report.volume;
+      report.components = rb.report.components;
+    }
   } catch (const std::exception& e) {
     row.refused = true;
     copy_to(row.note, sizeof row.note, first_line(e.what()));
+    return;
+  }
+  if (cfg.repair && valid) {
+    row.skipped = true;
     return;
   }
   row.input_volume = report.volume;
@@ -315,6 +340,7 @@ void measure(const Config& cfg, const std::string& name, const std::string& path
   std::vector<std::string> args = {
       cfg.vtm, "mesh",     path,     "-o",     mesh_path, "-n", std::to_string(cfg.n),
       "-k",    cfg.k_text, "--json", json_path};
+  if (cfg.repair) args.push_back("--repair");
   args.insert(args.end(), cfg.flags.begin(), cfg.flags.end());
   const CommandResult cmd = run_command(args, base + ".out", base + ".err", cfg.timeout);
   row.started = cmd.started;
@@ -390,6 +416,7 @@ std::string status_text(const Row& r, Status s) {
 }
 
 void print_row(const Row& r, size_t n) {
+  if (r.skipped) return;
   const Status s = status_of(r, n);
   const std::string what = status_text(r, s);
   if (s == Status::refused) {
@@ -430,12 +457,16 @@ void print_row(const Row& r, size_t n) {
 }
 
 void print_summary(const std::vector<Row>& rows, size_t n, bool cgal) {
-  size_t models = 0, refused = 0, count[8] = {};
+  size_t models = 0, refused = 0, skipped = 0, count[8] = {};
   double sum_mean = 0, sum_min = 0, worst = 2;
   size_t measured = 0;
   std::string worst_name;
   size_t cgal_meshed = 0, vtm_above = 0, warned = 0;
   for (const Row& r : rows) {
+    if (r.skipped) {
+      ++skipped;
+      continue;
+    }
     const Status s = status_of(r, n);
     if (s == Status::refused) {
       ++refused;
@@ -459,12 +490,14 @@ void print_summary(const std::vector<Row>& rows, size_t n, bool cgal) {
     }
   }
   auto C = [&](Status s) { return count[int(s)]; };
+  std::printf("summary: %zu models (%zu refused", models, refused);
+  if (skipped > 0) std::printf(", %zu valid ones skipped", skipped);
   std::printf(
-      "summary: %zu models (%zu refused): ok %zu, slivers %zu, volume %zu, count %zu, invalid %zu, "
+      "): ok %zu, slivers %zu, volume %zu, count %zu, invalid %zu, "
       "failed %zu, "
       "crashed %zu",
-      models, refused, C(Status::ok), C(Status::slivers), C(Status::volume), C(Status::count),
-      C(Status::invalid), C(Status::failed), C(Status::crashed));
+      C(Status::ok), C(Status::slivers), C(Status::volume), C(Status::count), C(Status::invalid),
+      C(Status::failed), C(Status::crashed));
   std::printf(" (not ok and warned: %zu)", warned);
   if (measured)
     std::printf("; mean rr mean %.3f, mean rr min %.3f, worst rr min %.3f (%s)",
@@ -505,6 +538,7 @@ bool write_csv(const std::string& path, const std::vector<Row>& rows, size_t n, 
   std::fprintf(f, "\n");
   auto g = [](double v) { return fmt("%.6g", v); };
   for (const Row& r : rows) {
+    if (r.skipped) continue;
     const Status s = status_of(r, n);
     std::string line = csv_text(r.name);
     const bool m = r.has_mesh;
@@ -712,10 +746,13 @@ Config parse(int argc, char** argv) {
       cfg.keep = value();
     } else if (a == "--csv") {
       cfg.csv = value();
+    } else if (a == "--repair") {
+      cfg.repair = true;
     } else if (a == "-h" || a == "--help") {
       std::printf(
           "usage: sweep [--models DIR] [-n N] [-k K] [--only A,B,...] [--cgal] [--timeout S]\n"
-          "             [--jobs J] [--vtm PATH] [--keep DIR] [--csv FILE] [-- FLAGS...]\n"
+          "             [--jobs J] [--vtm PATH] [--keep DIR] [--csv FILE] [--repair]\n"
+          "             [-- FLAGS...]\n"
           "(details: the comment at the top of bench/sweep.cpp)\n");
       std::exit(0);
     } else {
@@ -809,6 +846,7 @@ int main(int argc, char** argv) {
     usage("cannot run " + cfg.vtm + " --version");
   }
   std::string flags;
+  if (cfg.repair) flags += " --repair (the refused models only)";
   for (const std::string& f : cfg.flags) flags += " " + f;
   std::printf(
       "sweep: %s (%s) on %zu model(s) of %s: vtm mesh -n %zu -k %g%s; timeout %g s, jobs %d%s\n",

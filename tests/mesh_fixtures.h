@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -37,6 +38,41 @@ inline vtm::Surface jittered_sphere(uint64_t seed, int levels = 4, double amplit
 
 // The cube [lo, lo + side]^3 split into 6 positively oriented tets around
 // the diagonal from corner 0 to corner 6; no triangles, no refs.
+// A torus around z for any radii (make_torus wants R > r): nu x nv quads,
+// outward when R > r.
+inline vtm::Surface any_torus(double R, double r, int nu, int nv) {
+  vtm::Surface s;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
+      s.points.insert(s.points.end(), {(R + r * std::cos(v)) * std::cos(u),
+                                       (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)});
+    }
+  auto id = [&](int i, int j) { return uint32_t((i % nu) * nv + j % nv); };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j)
+      s.triangles.insert(s.triangles.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j),
+                                             id(i + 1, j + 1), id(i, j + 1)});
+  return s;
+}
+
+// The volume of {w >= 1/2} of any_torus(R, r) with R < r (a spindle
+// torus): the apple swept by the meridian disk at +R, less the lemon swept
+// by the disk at -R (the sheets around the axis face it, so the lemon has
+// w = 0); by the midpoint rule on the meridian half-plane.
+inline double spindle_torus_solid(double R, double r, int m = 800) {
+  double solid = 0;
+  const double h = (R + r) / m, hz = 2 * r / m;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double rho = (i + 0.5) * h, z = -r + (j + 0.5) * hz;
+      const bool apple = (rho - R) * (rho - R) + z * z <= r * r;
+      const bool lemon = (rho + R) * (rho + R) + z * z <= r * r;
+      if (apple && !lemon) solid += 2 * M_PI * rho * h * hz;
+    }
+  return solid;
+}
+
 // The unit cube [0, 1]^3 (make_box, n x n squares a face) without the
 // triangles of its face x = 1: an open surface with one square hole.
 inline vtm::Surface cube_without_face_x1(int n = 4) {

@@ -709,7 +709,7 @@ TEST_CASE("inspect --repair: a cube with a face missing, and a box through its f
   // Inside the other: the box's top, the cube's floor (its two triangles'
   // centroids are over the box) and the box's sides' upper halves.
   CHECK(text_number(text.out, "dropped, inside") >= 4);
-  CHECK(text_number(text.out, "holes spanned") >= 1);
+  CHECK(text_number(text.out, "open loops") >= 1);
   CHECK(text_number(text.out, "winding volume") == doctest::Approx(8.5).epsilon(0.05));
 
   const auto js = run_vtm("inspect --repair --json " + quoted(path));

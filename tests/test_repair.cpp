@@ -10,6 +10,7 @@
 #include "mesh_fixtures.h"
 #include "vtm.h"
 #include "vtm/domain/repair.h"
+#include "vtm/domain/surface_check.h"
 
 namespace {
 
@@ -37,24 +38,6 @@ vtm::RepairedBoundary repaired(const vtm::Surface& s) {
   vtm::RepairOptions o;
   o.volume_grid = 80;
   return vtm::repair_boundary(s, o);
-}
-
-// A torus around z for any radii (make_torus wants R > r): nu x nv quads,
-// outward when R > r.
-vtm::Surface any_torus(double R, double r, int nu, int nv) {
-  vtm::Surface s;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double u = 2 * kPi * i / nu, v = 2 * kPi * j / nv;
-      s.points.insert(s.points.end(), {(R + r * std::cos(v)) * std::cos(u),
-                                       (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)});
-    }
-  auto id = [&](int i, int j) { return uint32_t((i % nu) * nv + j % nv); };
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j)
-      s.triangles.insert(s.triangles.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j),
-                                             id(i + 1, j + 1), id(i, j + 1)});
-  return s;
 }
 
 }  // namespace
@@ -87,6 +70,11 @@ TEST_CASE("repair: two overlapping spheres give their union") {
   CHECK(r.report.kept_area / r.report.input_area ==
         doctest::Approx(1 - (1 - d / 2) / 2).epsilon(0.02));
   CHECK(r.report.pieces == 2);
+  // The cuts along the circle where they cross are not holes: their caps
+  // would lie inside the union.
+  CHECK(r.report.holes > 0);
+  CHECK(r.report.filled_holes == 0);
+  CHECK(r.report.components == 1);
 }
 
 TEST_CASE("repair: a cube with a face missing is closed over") {
@@ -96,6 +84,16 @@ TEST_CASE("repair: a cube with a face missing is closed over") {
   CHECK(r.report.holes == 1);
   CHECK(r.report.hole_edges == 16);
   CHECK(r.report.hole_length == doctest::Approx(4));
+  // Capped: w = 1/2 all over the open square (the other five faces fill
+  // half the view from it), so the cap is flat, and the boundary closed.
+  CHECK(r.report.filled_holes == 1);
+  CHECK(r.report.fill_triangles > 0);
+  for (size_t v = 0; v < r.boundary.num_vertices(); ++v)
+    if (r.boundary.points[3 * v] > 0.999)
+      CHECK(r.boundary.points[3 * v] == doctest::Approx(1).epsilon(1e-4));
+  vtm::Surface closed = r.boundary;
+  CHECK_NOTHROW(vtm::check_surface(closed));
+  CHECK(enclosed_volume(r.boundary) == doctest::Approx(1).epsilon(1e-3));
   // {w >= 1/2} is the cube, its open side spanned nearly flat.
   CHECK(r.report.volume == doctest::Approx(1).epsilon(0.03));
 }
@@ -131,19 +129,10 @@ TEST_CASE("repair: a torus whose tube passes through itself") {
   // disk at +R, less the lemon swept by the disk at -R. Every triangle
   // bounds it: none is dropped, no hole.
   const double R = 0.3, r = 0.5;
-  const auto rep = repaired(any_torus(R, r, 96, 48));
+  const auto rep = repaired(vtm_test::any_torus(R, r, 96, 48));
   CHECK(rep.report.buried + rep.report.outside == 0);
   CHECK(rep.report.holes == 0);
-  double solid = 0;  // 2 pi rho over the meridian half-plane (midpoint rule)
-  const int m = 800;
-  const double h = (R + r) / m, hz = 2 * r / m;
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < m; ++j) {
-      const double rho = (i + 0.5) * h, z = -r + (j + 0.5) * hz;
-      const bool apple = (rho - R) * (rho - R) + z * z <= r * r;
-      const bool lemon = (rho + R) * (rho + R) + z * z <= r * r;
-      if (apple && !lemon) solid += 2 * kPi * rho * h * hz;
-    }
+  const double solid = vtm_test::spindle_torus_solid(R, r);
   CHECK(rep.report.volume == doctest::Approx(solid).epsilon(0.02));
   const double axis[3] = {0, 0, 0}, tube[3] = {0.5, 0, 0};
   CHECK(!rep.winding.inside(axis));

@@ -15,6 +15,7 @@
 #include "optimise/odt.h"
 #include "optimise/sliver.h"
 #include "domain/quadrature.h"
+#include "domain/winding.h"
 #include "sizing/sizing_field.h"
 #include "optimise/volume_fit.h"
 #include "optimise/worst_tets.h"
@@ -22,6 +23,7 @@
 #include "mesher.h"
 #include "report/quality.h"
 #include "util/format.h"
+#include "util/parallel.h"
 #include "util/vec3.h"
 
 namespace vtm {
@@ -54,6 +56,9 @@ constexpr int kBudgetRetries = 2;
 // Vertex density of a good isotropic tet mesh of edge length L: that of
 // the face-centred cubic packing, sqrt(2) / L^3.
 constexpr double kVerticesPerCubicEdge = 1.4142135623730951;
+
+// `--repair` refuses a solid of fewer cells than this on the repair's grid.
+constexpr double kRepairMinCells = 8;
 
 // Wall time per phase, in order; a phase run again (the budget's second
 // try) adds to its first entry.
@@ -172,7 +177,8 @@ std::vector<std::string> result_warnings(const TetMesh& mesh, const SurfaceRepor
   const size_t pieces = connected_pieces(mesh, cancel);
   const double error = input.volume > 0 ? (volume - input.volume) / input.volume : 0;
   const bool volume_off = std::fabs(error) > kVolumeTolerance;
-  const bool pieces_off = pieces != input.components;
+  // (components 0: not known)
+  const bool pieces_off = input.components > 0 && pieces != input.components;
   if (!volume_off && !pieces_off) return out;
   const double wanted =
       edge_scale > 0.5 ? double(n) * std::pow(2 * edge_scale, 3.0) : 8.0 * double(n);
@@ -203,11 +209,25 @@ double median_of(std::vector<double> v) {
 
 }  // namespace mesher_detail
 
-std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree,
-                                  const Canceller* cancel) {
+std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree, const Canceller* cancel,
+                                  int threads) {
   std::vector<uint8_t> flags(g.num_nodes());
   std::vector<double> xs(size_t(g.n[0]));
   for (int i = 0; i < g.n[0]; ++i) xs[size_t(i)] = g.origin[0] + g.h * i;
+  if (tree.winding()) {  // a few microseconds a node: in parallel
+    const size_t lines = size_t(g.n[1]) * size_t(g.n[2]);
+    parallel_for(lines, threads > 0 ? unsigned(threads) : engine_threads(), 16,
+                 [&](size_t lo, size_t hi) {
+                   for (size_t line = lo; line < hi; ++line) {
+                     poll(cancel);
+                     const int j = int(line % size_t(g.n[1])), k = int(line / size_t(g.n[1]));
+                     double p[3];
+                     g.position(0, j, k, p);
+                     inside_line(tree, 0, p, xs.data(), xs.size(), &flags[g.index(0, j, k)]);
+                   }
+                 });
+    return flags;
+  }
   for (int k = 0; k < g.n[2]; ++k)
     for (int j = 0; j < g.n[1]; ++j) {
       if ((j & 15) == 0) poll(cancel);
@@ -234,6 +254,55 @@ size_t vertices_for_scale(const SurfaceReport& report, double scale) {
   return n < 1e12 ? size_t(std::ceil(n / 1000)) * 1000 : size_t(1e12);
 }
 
+namespace mesher_detail {
+
+// The domain of `--repair` for an input check_surface refused (`refusal`):
+// {w >= 1/2}, bounded by what repair_boundary kept; d.report as far as the
+// repair knows it (no shells, no Euler characteristic).
+void repaired_domain(const Surface& input, const Options& options, const std::string& refusal,
+                     Domain& d) {
+  RepairOptions ro;
+  ro.threads = options.threads;
+  RepairedBoundary rb = repair_boundary(input, ro);
+  const RepairReport& r = rb.report;
+  // A handful of cells of the repair's grid: no solid worth meshing.
+  const double cell = r.grid_cells > 0 ? 1.0 / r.grid_cells : 0;
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t v = 0; v < rb.boundary.num_vertices(); ++v)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], rb.boundary.points[3 * v + k]);
+      hi[k] = std::max(hi[k], rb.boundary.points[3 * v + k]);
+    }
+  const double longest = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 0.0});
+  const double few_cells = kRepairMinCells * std::pow(cell * longest, 3.0);
+  if (rb.boundary.triangles.empty() || !(r.volume > few_cells))
+    throw Error(Error::Code::BadInput,
+                "repair: the input's winding number reaches 1/2 nowhere (or only in a sliver "
+                "of " +
+                    format("%.3g", r.volume) +
+                    "): there is no inside to mesh, as for an open sheet. The surface as it is: " +
+                    refusal);
+  d.surface = std::move(rb.boundary);
+  d.winding = std::make_shared<const WindingNumber>(std::move(rb.winding));
+  d.repair = r;
+  SurfaceReport& rep = d.report;
+  rep.vertices = d.surface.num_vertices();
+  rep.triangles = d.surface.num_triangles();
+  rep.shells = r.pieces;
+  rep.components = r.components;
+  rep.volume = r.volume;
+  for (int k = 0; k < 3; ++k) rep.lo[k] = lo[k], rep.hi[k] = hi[k];
+  rep.repairs.push_back("refused as it is (" + refusal + ")");
+  rep.repairs.push_back(format(
+      "meshed by its winding number: %zu of %zu triangles kept as boundary (%zu reversed, %zu "
+      "inside the solid and %zu outside it dropped), %zu holes capped by %zu triangles, "
+      "volume %.6g",
+      r.kept + r.kept_reversed, r.input_triangles, r.kept_reversed, r.buried, r.outside,
+      r.filled_holes, r.fill_triangles, r.volume));
+}
+
+}  // namespace mesher_detail
+
 Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info, bool with_lfs,
                       const Canceller* cancel) {
   using namespace mesher_detail;
@@ -241,15 +310,28 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   d.surface = input;
   SurfaceCheckOptions check;
   check.allow_self_intersections = options.allow_self_intersections;
-  d.report = check_surface(d.surface, check);
+  try {
+    d.report = check_surface(d.surface, check);
+  } catch (const Error& e) {
+    if (!options.repair || e.code() != Error::Code::BadInput) throw;
+    std::string refusal = e.what();
+    const size_t hint = refusal.rfind(kRepairHint);
+    if (hint != std::string::npos) refusal.erase(hint);
+    repaired_domain(input, options, refusal, d);
+  }
   info.repairs = d.report.repairs;
   poll(cancel);
   d.tree.build(d.surface);
+  d.tree.set_winding(d.winding.get());
   poll(cancel);
   FeatureOptions fo;
   fo.angle_degrees = options.feature_angle;
   fo.scale = feature_scale(d.report, options);
   fo.threads = options.threads;
+  if (d.winding) {
+    fo.smooth_from = d.repair.kept + d.repair.kept_reversed;
+    fo.border_creases = false;
+  }
   d.features = detect_features(d.surface, fo);
   info.feature_scale = fo.scale;
   info.crease_edges = d.features.num_edges();
@@ -264,7 +346,15 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   lfs_options.creases = &d.features.edges;  // the creases as the mesher fits them
   lfs_options.threads = options.threads;
   lfs_options.cancel = cancel;
-  d.lfs.build(d.surface, lfs_options);
+  if (d.winding) {  // the caps of holes are made up: the lfs is the input's
+    Surface kept;
+    kept.points = d.surface.points;
+    const size_t n = d.repair.kept + d.repair.kept_reversed;
+    kept.triangles.assign(d.surface.triangles.begin(), d.surface.triangles.begin() + 3 * n);
+    d.lfs.build(kept, lfs_options);
+  } else {
+    d.lfs.build(d.surface, lfs_options);
+  }
   const std::vector<double>& l = d.lfs.sample_lfs();
   info.lfs_min = *std::min_element(l.begin(), l.end());
   info.lfs_max = *std::max_element(l.begin(), l.end());
@@ -278,7 +368,7 @@ SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, 
   const GridSpec grid =
       make_grid(d.report.lo, d.report.hi, std::max(kGridMinNodes, kGridNodesPerVertex * budget),
                 std::max(options.max_grid_nodes, size_t(4 * 4 * 4)));
-  std::vector<uint8_t> flags = inside_flags(grid, d.tree, cancel);
+  std::vector<uint8_t> flags = inside_flags(grid, d.tree, cancel, options.threads);
   for (int k = 0; k < 3; ++k) info.grid[k] = grid.n[k];
   if (!options.sizing && options.gradation == 0) {
     // K = 0: mu = min_s lfs(s) everywhere, a constant; no marching needed.

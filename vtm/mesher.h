@@ -2,10 +2,13 @@
 // `vtm sizing`): the prepared domain and its sizing field.
 #pragma once
 
+#include <memory>
+
 #include "../vtm.h"
 #include "domain/aabb_tree.h"
 #include "domain/features.h"
 #include "domain/lfs.h"
+#include "domain/repair.h"
 #include "sizing/sizing_field.h"
 #include "domain/surface_check.h"
 #include "util/cancel.h"
@@ -19,9 +22,18 @@ struct Domain {
   AabbTree tree;         // distances and inside tests
   Features features;     // creases and corners (options.feature_angle)
   LocalFeatureSize lfs;  // control mesh, poles, lfs
+  // With options.repair, for an input check_surface refuses (issue 17): the
+  // surface above is the boundary the repair kept (with its holes' fans),
+  // the domain {w >= 1/2} of the input's winding number, which the tree
+  // asks for its inside tests, and the report says what the repair saw
+  // (report.components counted on its grid). Null / zero otherwise.
+  std::shared_ptr<const WindingNumber> winding;
+  RepairReport repair;
 };
 
-// Validates and repairs the surface, finds its features and builds the lfs
+// Validates and repairs the surface (with options.repair, a surface that
+// fails the validation is meshed by its winding number: see Domain), finds
+// its features and builds the lfs
 // (unless with_lfs is false: then domain.lfs stays empty and info's lfs
 // figures 0). Fills info's repairs, crease/corner counts and lfs figures.
 // cancel, if given, is polled between the steps and in the lfs (may throw).
@@ -39,9 +51,10 @@ double feature_scale(const SurfaceReport& report, const Options& options);
 size_t vertices_for_scale(const SurfaceReport& report, double scale);
 
 // Inside flags of every node of grid g (1 inside the domain), by exact ray
-// parity along the grid's x-lines (inside_line).
+// parity along the grid's x-lines (inside_line); by the winding number when
+// the tree has one, then on `threads` threads (0: the hardware's).
 std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree,
-                                  const Canceller* cancel = nullptr);
+                                  const Canceller* cancel = nullptr, int threads = 1);
 
 // The sizing field on a grid sized for `budget` vertices: fast marching
 // from the lfs samples with options.gradation, or options.sizing sampled at

@@ -60,6 +60,9 @@ const char* kMeshHelp =
     "                         4 KB per vertex) exceeds GB (default: 80% of RAM)\n"
     "  --allow-self-intersections\n"
     "                         mesh a self-intersecting surface at your own risk\n"
+    "  --repair               mesh an imperfect surface (holes, self-intersections,\n"
+    "                         overlapping shells, non-manifold bits) as the solid where\n"
+    "                         its winding number is at least 1/2\n"
     "  --msh22                write Gmsh MSH 2.2 instead of 4.1\n"
     "  --json FILE            also write the report as JSON ('-' for stdout)\n"
     "  -q, --quiet            no report;  -v, --verbose  more detail\n";
@@ -275,6 +278,8 @@ int run_mesh(Args& args) {
       run.options.seed = uint64_t(args.integer(a, 0, INT64_MAX));
     } else if (a == "--allow-self-intersections") {
       run.options.allow_self_intersections = true;
+    } else if (a == "--repair") {
+      run.options.repair = true;
     } else if (a == "--msh22") {
       run.msh22 = true;
     } else if (a == "--json") {

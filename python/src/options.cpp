@@ -133,6 +133,10 @@ const std::vector<OptionField>& option_fields() {
                     1024),
       flag_field("allow_self_intersections", "proceed on a self-intersecting input",
                  &O::allow_self_intersections),
+      flag_field("repair",
+                 "mesh an imperfect input (holes, self-intersections, overlaps) by its winding "
+                 "number",
+                 &O::repair),
       integer_field("max_grid_nodes", "memory cap of the sizing grid, in nodes", &O::max_grid_nodes,
                     64, kMaxCount),
       integer_field("max_memory_bytes",

@@ -23,6 +23,8 @@
 
 namespace vtm {
 
+class WindingNumber;
+
 class AabbTree {
  public:
   static constexpr int kLeafSize = 4;
@@ -74,6 +76,14 @@ class AabbTree {
       int axis, const double p[3], double tmin = -std::numeric_limits<double>::infinity(),
       double tmax = std::numeric_limits<double>::infinity()) const;
 
+  // The domain of a repaired surface (`--repair`, issue 17) is not the ray
+  // parity of its triangles, which may have cuts and overlaps, but
+  // {w >= 1/2} of the input's winding number: inside(tree, p) and
+  // inside_line ask w when it is set (not owned; null by default, kept by
+  // build()).
+  void set_winding(const WindingNumber* w) { winding_ = w; }
+  const WindingNumber* winding() const { return winding_; }
+
  private:
   // Internal node: the boxes of child 0 and child 1, and their references.
   // A reference r >= 0 is an internal node index; r < 0 is a leaf,
@@ -98,6 +108,7 @@ class AabbTree {
   std::vector<double> pts_;        // 9 per slot
   std::vector<uint32_t> tri_id_;   // slot -> original triangle
   std::vector<uint32_t> slot_of_;  // original triangle -> slot
+  const WindingNumber* winding_ = nullptr;
   int32_t root_ = 0;
   double root_lo_[3] = {0, 0, 0}, root_hi_[3] = {0, 0, 0};
 };

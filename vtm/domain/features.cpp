@@ -403,7 +403,23 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
   using namespace features_detail;
   const EdgeAdjacency adj = edge_adjacency(s);
   const double angle_degrees = options.angle_degrees;
-  Features f = detect_creases(s, adj, angle_degrees, {});
+  // The edges of made-up triangles are never creases.
+  std::vector<std::pair<uint32_t, uint32_t>> made_up;
+  for (size_t t = options.smooth_from; t < s.num_triangles(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = s.triangles[3 * t + k], b = s.triangles[3 * t + (k + 1) % 3];
+      made_up.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  if (!options.border_creases)
+    for (size_t e = 0; e < adj.num_edges(); ++e)
+      if (adj.edge_faces[2 * e + 1] == kNoFace)
+        made_up.emplace_back(adj.edges[2 * e], adj.edges[2 * e + 1]);
+  auto creases_without = [&](std::vector<std::pair<uint32_t, uint32_t>> d) {
+    d.insert(d.end(), made_up.begin(), made_up.end());
+    std::sort(d.begin(), d.end());
+    return detect_creases(s, adj, angle_degrees, d);
+  };
+  Features f = made_up.empty() ? detect_creases(s, adj, angle_degrees, {}) : creases_without({});
   f.candidate_edges = f.num_edges();
   if (f.num_edges() == 0) return f;
   std::vector<std::pair<uint32_t, uint32_t>> dropped;
@@ -435,7 +451,9 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
     });
     for (size_t i = 0; i < cand.size(); ++i)
       if (!keep[i]) dropped.emplace_back(adj.edges[2 * cand[i]], adj.edges[2 * cand[i] + 1]);
-    if (!dropped.empty()) f = detect_creases(s, adj, angle_degrees, dropped);
+    if (!dropped.empty())
+      f = made_up.empty() ? detect_creases(s, adj, angle_degrees, dropped)
+                          : creases_without(dropped);
     f.smooth_at_scale = dropped.size();
   }
 
@@ -444,7 +462,7 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
   auto redetect = [&]() {
     std::sort(dropped.begin(), dropped.end());
     const Features counts = f;
-    f = detect_creases(s, adj, angle_degrees, dropped);
+    f = made_up.empty() ? detect_creases(s, adj, angle_degrees, dropped) : creases_without(dropped);
     f.smooth_at_scale = counts.smooth_at_scale;
     f.crowded_dropped = counts.crowded_dropped;
     f.crowded_keep_scale = counts.crowded_keep_scale;

@@ -114,6 +114,13 @@ struct FeatureOptions {
   // Threads for the judging (0: the hardware's); the result does not
   // depend on it.
   int threads = 0;
+  // Triangles from this index on are made up (the caps of holes that
+  // `--repair` adds): no edge of theirs is a crease.
+  size_t smooth_from = SIZE_MAX;
+  // Is an edge of one triangle (a border) a crease? Not on the boundary
+  // `--repair` keeps: its borders are gaps (cuts along self-intersections,
+  // T-junctions where degenerate triangles were dropped), not folds.
+  bool border_creases = true;
 };
 Features detect_features(const Surface& s, const FeatureOptions& options);
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "../../delaunay/predicates.h"
+#include "winding.h"
 
 namespace vtm {
 
@@ -64,6 +65,7 @@ int side_perturbed(const double* tri, const double* q) {
 }  // namespace inside_detail
 
 bool inside(const AabbTree& tree, const double p[3]) {
+  if (tree.winding()) return tree.winding()->inside(p);
   if (tree.empty()) return false;
   const double* lo = tree.lo();
   const double* hi = tree.hi();
@@ -85,6 +87,14 @@ bool inside(const AabbTree& tree, const double p[3]) {
 void inside_line(const AabbTree& tree, int axis, const double p[3], const double* t, size_t n,
                  uint8_t* out) {
   if (n == 0) return;
+  if (tree.winding()) {  // no parity: each point on its own
+    double q[3] = {p[0], p[1], p[2]};
+    for (size_t i = 0; i < n; ++i) {
+      q[axis] = t[i];
+      out[i] = uint8_t(tree.winding()->inside(q));
+    }
+    return;
+  }
   std::fill(out, out + n, uint8_t(0));
   if (tree.empty()) return;
   const int u = (axis + 1) % 3, w = (axis + 2) % 3;

@@ -31,7 +31,9 @@
 // orientation of the triangles (inconsistent ones included).
 //
 // The surface must be closed (every edge of two triangles), as
-// check_surface guarantees; voids and several components are fine.
+// check_surface guarantees; voids and several components are fine. A tree
+// with a winding number set (AabbTree::set_winding, `--repair`) answers by
+// it instead, point by point.
 #pragma once
 
 #include <cstddef>

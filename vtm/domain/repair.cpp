@@ -16,6 +16,14 @@ namespace vtm {
 
 namespace repair_detail {
 
+// A piece of the solid on the volume grid has at least this many cells.
+constexpr size_t kPieceCells = 27;
+// A loop is a hole to cap where |w - 1/2| is below this at its centroid.
+constexpr double kCapLevel = 0.25;
+// The rings of a cap, and its vertices, at most.
+constexpr int kCapRings = 32;
+constexpr size_t kCapVertices = 4096;
+
 inline void sub3(const double* a, const double* b, double* out) {
   for (int k = 0; k < 3; ++k) out[k] = a[k] - b[k];
 }
@@ -223,6 +231,30 @@ void orient(Surface& s, RepairReport& r) {
   for (double v : volume) r.oriented_volume += std::abs(v);
 }
 
+// The sides of triangle (a, b, c) a tiny offset along its normal away from
+// its centroid: bit 0 set when behind it is inside, bit 1 in front; 0 for
+// a triangle of zero area (it bounds nothing).
+uint8_t triangle_sides(const double* a, const double* b, const double* c, const WindingNumber& w) {
+  double u[3], v[3], n[3];
+  sub3(b, a, u);
+  sub3(c, a, v);
+  cross3(u, v, n);
+  const double len = norm3(n);
+  if (!(len > 0)) return 0;
+  double e[3], longest = std::max(norm3(u), norm3(v));
+  sub3(c, b, e);
+  longest = std::max(longest, norm3(e));
+  // An offset far below the triangle's size, far above rounding.
+  const double h = 1e-4 * longest / len;
+  double behind[3], front[3];
+  for (int k = 0; k < 3; ++k) {
+    const double centre = (a[k] + b[k] + c[k]) / 3;
+    behind[k] = centre - h * n[k];
+    front[k] = centre + h * n[k];
+  }
+  return uint8_t(w.inside(behind) | (w.inside(front) << 1));
+}
+
 // Step 3: which side of every triangle is inside; the kept ones, facing out.
 Surface kept_triangles(const Surface& s, const WindingNumber& w, unsigned threads,
                        RepairReport& r) {
@@ -230,27 +262,9 @@ Surface kept_triangles(const Surface& s, const WindingNumber& w, unsigned thread
   std::vector<uint8_t> sides(nt);  // bit 0: behind inside, bit 1: in front inside
   parallel_for(nt, threads, 256, [&](size_t lo, size_t hi) {
     for (size_t t = lo; t < hi; ++t) {
-      double n[3];
-      area_vector(s, t, n);
-      const double len = norm3(n);
-      double c[3] = {0, 0, 0}, longest = 0;
-      for (int v = 0; v < 3; ++v) {
-        const double* p = &s.points[3 * size_t(s.triangles[3 * t + v])];
-        const double* q = &s.points[3 * size_t(s.triangles[3 * t + (v + 1) % 3])];
-        double e[3];
-        sub3(q, p, e);
-        longest = std::max(longest, norm3(e));
-        for (int k = 0; k < 3; ++k) c[k] += p[k] / 3;
-      }
-      if (!(len > 0)) {  // a sliver of zero area bounds nothing
-        sides[t] = 0;
-        continue;
-      }
-      // An offset far below the triangle's size, far above rounding.
-      const double h = 1e-4 * longest / len;
-      const double behind[3] = {c[0] - h * n[0], c[1] - h * n[1], c[2] - h * n[2]};
-      const double front[3] = {c[0] + h * n[0], c[1] + h * n[1], c[2] + h * n[2]};
-      sides[t] = uint8_t(w.inside(behind) | (w.inside(front) << 1));
+      const uint32_t* v = &s.triangles[3 * t];
+      sides[t] = triangle_sides(&s.points[3 * size_t(v[0])], &s.points[3 * size_t(v[1])],
+                                &s.points[3 * size_t(v[2])], w);
     }
   });
   Surface kept;
@@ -281,8 +295,9 @@ Surface kept_triangles(const Surface& s, const WindingNumber& w, unsigned thread
   return kept;
 }
 
-// Step 4: the kept triangles' boundary edges (of one triangle) in loops.
-void count_holes(const Surface& kept, RepairReport& r) {
+// Step 4: the kept triangles' boundary edges (of one triangle) in loops,
+// each a list of vertices (the loop closes from the last to the first).
+std::vector<std::vector<uint32_t>> hole_loops(const Surface& kept, RepairReport& r) {
   const std::vector<EdgeUse> uses = edge_uses(kept);
   std::vector<std::pair<uint32_t, uint32_t>> open;  // directed: from, to
   for (size_t i = 0; i < uses.size();) {
@@ -306,12 +321,15 @@ void count_holes(const Surface& kept, RepairReport& r) {
   // walked through each in turn, so every edge is in exactly one loop.
   std::sort(open.begin(), open.end());
   std::vector<uint8_t> walked(open.size(), 0);
+  std::vector<std::vector<uint32_t>> loops;
   for (size_t start = 0; start < open.size(); ++start) {
     if (walked[start]) continue;
     ++r.holes;
+    loops.emplace_back();
     size_t e = start;
     while (!walked[e]) {
       walked[e] = 1;
+      loops.back().push_back(open[e].first);
       const uint32_t to = open[e].second;
       auto it = std::lower_bound(open.begin(), open.end(), std::make_pair(to, uint32_t(0)));
       while (it != open.end() && it->first == to && walked[size_t(it - open.begin())]) ++it;
@@ -319,12 +337,153 @@ void count_holes(const Surface& kept, RepairReport& r) {
       e = size_t(it - open.begin());
     }
   }
+  return loops;
+}
+
+// The point where w = 1/2 on the segment x + s d, |s| <= reach, nearest
+// x, by bisection between the samples that bracket it; x itself when none
+// do.
+void onto_level_set(const WindingNumber& w, const double* d, double reach, double* x) {
+  auto w_at = [&](double s) {
+    const double q[3] = {x[0] + s * d[0], x[1] + s * d[1], x[2] + s * d[2]};
+    return w.at(q, WindingNumber::kFineAccuracy) - 0.5;
+  };
+  // All at the fine accuracy: near the level set the fast one's error
+  // (up to 0.04) would pick the wrong sign. Brackets from reach / 64 out,
+  // doubling, both ways (the level set is usually near x).
+  const bool positive = w_at(0) > 0;
+  double lo = 0, hi = 0, tested = 0;  // +-tested: on x's side
+  bool found = false;
+  for (double step = reach / 64; step <= reach && !found; tested = step, step *= 2)
+    for (double s : {step, -step})
+      if ((w_at(s) > 0) != positive) {
+        lo = s > 0 ? tested : -tested, hi = s, found = true;
+        break;
+      }
+  if (!found) return;
+  for (int it = 0; it < 16; ++it) {  // to reach / 2^22
+    const double mid = 0.5 * (lo + hi);
+    ((w_at(mid) > 0) == positive ? lo : hi) = mid;
+  }
+  const double s = 0.5 * (lo + hi);
+  for (int k = 0; k < 3; ++k) x[k] += s * d[k];
+}
+
+// A cap over one hole loop: rings of vertices shrinking from the loop to
+// its centroid, each moved along the loop's mean normal onto w = 1/2 (the
+// surface the winding number spans there), joined ring to ring by strips
+// and to the centre by a fan. The loop's own edges stay; the cap continues
+// the kept triangles' orientation. Empty when w at the centroid is far
+// from 1/2: the loop is a cut along a self-intersection, its cap inside the
+// solid (or outside it). New vertices are numbered from `first`.
+struct Cap {
+  std::vector<double> points;
+  std::vector<uint32_t> triangles;
+};
+Cap hole_cap(const Surface& kept, const std::vector<uint32_t>& loop, uint32_t first,
+             const WindingNumber& w) {
+  Cap cap;
+  const size_t m = loop.size();
+  if (m < 3) return cap;
+  auto P = [&](uint32_t v) { return &kept.points[3 * size_t(v)]; };
+  double c[3] = {0, 0, 0}, normal[3] = {0, 0, 0}, length = 0;
+  for (uint32_t v : loop)
+    for (int k = 0; k < 3; ++k) c[k] += P(v)[k] / double(m);
+  for (size_t i = 0; i < m; ++i) {
+    // (b, a, c) continues the kept triangles across the loop edge (a, b).
+    const double *a = P(loop[i]), *b = P(loop[(i + 1) % m]);
+    double u[3], v[3], n[3];
+    sub3(a, b, u);
+    sub3(c, b, v);
+    cross3(u, v, n);
+    for (int k = 0; k < 3; ++k) normal[k] += n[k];
+    length += norm3(u);
+  }
+  const double nn = norm3(normal);
+  if (!(nn > 0) || !(length > 0)) return cap;
+  for (double& x : normal) x /= nn;
+  if (std::abs(w.at(c, WindingNumber::kFineAccuracy) - 0.5) > kCapLevel) return cap;
+  double radius = 0;
+  for (uint32_t v : loop) {
+    double d[3];
+    sub3(P(v), c, d);
+    radius = std::max(radius, norm3(d));
+  }
+  // Rings about one loop edge apart, at most kCapRings, and at most
+  // kCapVertices vertices in all (each costs a few dozen fine evaluations
+  // of w; a long loop gets wider rings).
+  const double most = std::max(1.0, std::min(double(kCapRings), double(kCapVertices) / double(m)));
+  const int rings = int(std::clamp(std::round(radius / (length / double(m))), 1.0, most));
+  auto id = [&](int ring, size_t i) -> uint32_t {  // ring 0 is the loop
+    return ring == 0 ? loop[i % m] : first + uint32_t(size_t(ring - 1) * m + i % m);
+  };
+  for (int ring = 1; ring < rings; ++ring) {
+    const double t = double(ring) / rings;
+    for (size_t i = 0; i < m; ++i) {
+      double x[3];
+      for (int k = 0; k < 3; ++k) x[k] = (1 - t) * P(loop[i])[k] + t * c[k];
+      onto_level_set(w, normal, radius, x);
+      cap.points.insert(cap.points.end(), x, x + 3);
+    }
+  }
+  double centre[3] = {c[0], c[1], c[2]};
+  onto_level_set(w, normal, radius, centre);
+  cap.points.insert(cap.points.end(), centre, centre + 3);
+  const uint32_t centre_id = first + uint32_t(size_t(rings - 1) * m);
+  for (int ring = 0; ring + 1 < rings; ++ring)
+    for (size_t i = 0; i < m; ++i) {
+      const uint32_t a = id(ring, i), b = id(ring, i + 1), a2 = id(ring + 1, i),
+                     b2 = id(ring + 1, i + 1);
+      cap.triangles.insert(cap.triangles.end(), {b, a, a2, b, a2, b2});
+    }
+  for (size_t i = 0; i < m; ++i)
+    cap.triangles.insert(cap.triangles.end(), {id(rings - 1, i + 1), id(rings - 1, i), centre_id});
+  return cap;
+}
+
+// Step 5: every hole loop capped (hole_cap); the cuts along
+// self-intersections are not.
+void fill_holes(Surface& kept, const std::vector<std::vector<uint32_t>>& loops,
+                const WindingNumber& w, unsigned threads, RepairReport& r) {
+  std::vector<Cap> caps(loops.size());
+  // New vertices numbered from kNewVertex in parallel, then shifted into
+  // place in loop order.
+  constexpr uint32_t kNewVertex = 0x80000000u;
+  parallel_for(loops.size(), threads, 1, [&](size_t lo, size_t hi) {
+    for (size_t l = lo; l < hi; ++l) caps[l] = hole_cap(kept, loops[l], kNewVertex, w);
+  });
+  for (size_t l = 0; l < loops.size(); ++l) {
+    if (caps[l].triangles.empty()) continue;
+    const uint32_t shift = uint32_t(kept.num_vertices());
+    for (uint32_t v : caps[l].triangles)
+      kept.triangles.push_back(v & kNewVertex ? (v & ~kNewVertex) + shift : v);
+    kept.points.insert(kept.points.end(), caps[l].points.begin(), caps[l].points.end());
+    ++r.filled_holes;
+    r.fill_triangles += caps[l].triangles.size() / 3;
+  }
+}
+
+// The vertices no triangle uses dropped, the others kept in order.
+void drop_unused_vertices(Surface& s) {
+  std::vector<uint32_t> index(s.num_vertices(), UINT32_MAX);
+  for (uint32_t v : s.triangles) index[v] = 0;
+  uint32_t next = 0;
+  for (size_t v = 0; v < index.size(); ++v)
+    if (index[v] == 0) {
+      index[v] = next;
+      for (int k = 0; k < 3; ++k) s.points[3 * size_t(next) + k] = s.points[3 * v + k];
+      ++next;
+    }
+  s.points.resize(3 * size_t(next));
+  for (uint32_t& v : s.triangles) v = index[v];
 }
 
 // The volume of {w >= 1/2}: the cell centres of a grid over the bounding
-// box counted, cells cubes of side (longest side) / cells.
-double winding_volume(const Surface& s, const WindingNumber& w, int cells, unsigned threads) {
-  if (s.triangles.empty()) return 0;
+// box counted, cells cubes of side (longest side) / cells; and its pieces,
+// the inside cells joined across faces.
+void winding_volume(const Surface& s, const WindingNumber& w, int cells, unsigned threads,
+                    RepairReport& r) {
+  if (s.triangles.empty()) return;
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (uint32_t v : s.triangles)
     for (int k = 0; k < 3; ++k) {
@@ -332,24 +491,50 @@ double winding_volume(const Surface& s, const WindingNumber& w, int cells, unsig
       hi[k] = std::max(hi[k], s.points[3 * size_t(v) + k]);
     }
   const double side = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]}) / cells;
-  if (!(side > 0)) return 0;
+  if (!(side > 0)) return;
   int n[3];
   for (int k = 0; k < 3; ++k) n[k] = std::max(1, int(std::ceil((hi[k] - lo[k]) / side)));
   const size_t columns = size_t(n[1]) * size_t(n[2]);
-  std::vector<uint32_t> count(columns, 0);
+  std::vector<uint8_t> in(columns * size_t(n[0]), 0);  // x fastest
   parallel_for(columns, threads, 8, [&](size_t a, size_t b) {
     for (size_t c = a; c < b; ++c) {
       const int j = int(c % size_t(n[1])), k = int(c / size_t(n[1]));
       for (int i = 0; i < n[0]; ++i) {
         const double p[3] = {lo[0] + (i + 0.5) * side, lo[1] + (j + 0.5) * side,
                              lo[2] + (k + 0.5) * side};
-        count[c] += w.inside(p);
+        in[c * size_t(n[0]) + size_t(i)] = uint8_t(w.inside(p));
       }
     }
   });
   size_t total = 0;
-  for (uint32_t c : count) total += c;
-  return double(total) * side * side * side;
+  for (uint8_t c : in) total += c;
+  r.volume = double(total) * side * side * side;
+  // Pieces: a flood fill over the inside cells (marked 2 once reached);
+  // those of fewer than kPieceCells cells are bits of thin parts the grid
+  // cut off, not pieces.
+  const size_t sx = 1, sy = size_t(n[0]), sz = size_t(n[0]) * size_t(n[1]);
+  std::vector<size_t> stack;
+  for (size_t start = 0; start < in.size(); ++start) {
+    if (in[start] != 1) continue;
+    size_t cells = 0;
+    in[start] = 2;
+    stack.assign(1, start);
+    while (!stack.empty()) {
+      ++cells;
+      const size_t c = stack.back();
+      stack.pop_back();
+      const size_t i = c % sy, j = (c / sy) % size_t(n[1]), k = c / sz;
+      const size_t next[6] = {i > 0 ? c - sx : c, i + 1 < size_t(n[0]) ? c + sx : c,
+                              j > 0 ? c - sy : c, j + 1 < size_t(n[1]) ? c + sy : c,
+                              k > 0 ? c - sz : c, k + 1 < size_t(n[2]) ? c + sz : c};
+      for (size_t m : next)
+        if (in[m] == 1) {
+          in[m] = 2;
+          stack.push_back(m);
+        }
+    }
+    r.components += cells >= kPieceCells;
+  }
 }
 
 }  // namespace repair_detail
@@ -364,9 +549,10 @@ RepairedBoundary repair_boundary(const Surface& input, const RepairOptions& opti
   orient(s, r);
   out.winding = WindingNumber(s);
   out.boundary = kept_triangles(s, out.winding, threads, r);
-  count_holes(out.boundary, r);
+  fill_holes(out.boundary, hole_loops(out.boundary, r), out.winding, threads, r);
+  drop_unused_vertices(out.boundary);
   r.grid_cells = options.volume_grid;
-  r.volume = winding_volume(s, out.winding, options.volume_grid, threads);
+  winding_volume(s, out.winding, options.volume_grid, threads, r);
   return out;
 }
 

@@ -15,7 +15,11 @@
 //     inside the larger pieces (a void, as nested shells are when valid);
 //  3. w of the oriented triangles, and each triangle's two sides tested at
 //     its centroid, a tiny offset along its normal away;
-//  4. the kept triangles' boundary edges in loops: the holes spanned.
+//  4. the kept triangles' boundary edges in loops: the holes spanned;
+//  5. each loop whose centroid has w near 1/2 capped: rings of vertices
+//     from the loop to its centroid, moved onto w = 1/2 along the loop's
+//     normal; the cuts along self-intersections (w far from 1/2 inside
+//     them) are not.
 #pragma once
 
 #include <cstddef>
@@ -40,9 +44,15 @@ struct RepairReport {
   // edges of more than two kept triangles.
   size_t holes = 0, hole_edges = 0, nonmanifold_edges = 0;
   double hole_length = 0;
+  // Step 5: the loops capped (the others lie along cuts of
+  // self-intersections, inside or outside the solid), and the caps'
+  // triangles.
+  size_t filled_holes = 0, fill_triangles = 0;
   // Of {w >= 1/2}, counted on a grid (grid_cells along the longest side of
-  // the bounding box), and the signed volume of the oriented input.
+  // the bounding box): the volume and the pieces (inside cells joined
+  // across faces); and the signed volume of the oriented input.
   double volume = 0, oriented_volume = 0;
+  size_t components = 0;
   int grid_cells = 0;
 };
 
@@ -52,7 +62,9 @@ struct RepairOptions {
 };
 
 struct RepairedBoundary {
-  Surface boundary;       // the kept triangles, outward (the input's vertices, welded)
+  // The kept triangles, outward, and the caps of the holes (the input's
+  // vertices welded, unused ones dropped, then the caps' vertices).
+  Surface boundary;
   WindingNumber winding;  // of the oriented input: inside is winding.inside(p)
   RepairReport report;
 };

@@ -601,12 +601,16 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
   SurfaceReport rep;
   CheckState st(s);
   weld(s, st, rep.repairs);
-  refuse_degenerate(st);
-  match_edges(st);
-  refuse_nonmanifold_vertices(st);
-  orient_consistently(st);
-  st.tree.build(st.pts.data(), st.num_vertices(), st.tri.data(), st.num_triangles());
-  if (!options.allow_self_intersections) refuse_self_intersections(st);
+  try {  // what `--repair` can mesh: say so
+    refuse_degenerate(st);
+    match_edges(st);
+    refuse_nonmanifold_vertices(st);
+    orient_consistently(st);
+    st.tree.build(st.pts.data(), st.num_vertices(), st.tri.data(), st.num_triangles());
+    if (!options.allow_self_intersections) refuse_self_intersections(st);
+  } catch (const Error& e) {
+    throw Error(e.code(), e.what() + std::string(kRepairHint));
+  }
   nest_shells(st);
   ShellSums sums = sum_shells(st);
   orient_away_from_domain(st, sums);

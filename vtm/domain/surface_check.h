@@ -63,6 +63,10 @@ struct SurfaceReport {
   std::string summary() const;
 };
 
+// Ends the message of every refusal of step 3, which Options::repair meshes.
+constexpr const char* kRepairHint =
+    " (vtm mesh --repair meshes such a surface as the solid its winding number defines)";
+
 // Validates and repairs s in place (see above). Throws Error(BadInput).
 SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options = {});
 

@@ -41,6 +41,20 @@ class ManifoldRepair {
       queued_[v] = 0;
       if (fix_vertex(v) || fix_edges(v)) push(v);
     }
+    if (work_.empty()) return;
+    // It cycled after all (seen on domains of `--repair` with sheets
+    // thinner than the tets): from here on only kept tets are dropped, the
+    // smallest group at each fault, so the kept set shrinks at every flip
+    // and the loop ends.
+    remove_only_ = true;
+    for (uint32_t v = 0; v < uint32_t(dt_.num_vertices()); ++v) push(v);
+    for (size_t step = 0; !work_.empty(); ++step) {
+      if ((step & 4095) == 0) poll(cancel);
+      const uint32_t v = work_.back();
+      work_.pop_back();
+      queued_[v] = 0;
+      if (fix_vertex(v) || fix_edges(v)) push(v);
+    }
   }
 
  private:
@@ -50,6 +64,7 @@ class ManifoldRepair {
     work_.push_back(v);
   }
   bool flippable(uint32_t t) const { return dt_.is_finite(t); }
+  bool remove_only_ = false;
   void flip(const std::vector<uint32_t>& group) {
     for (uint32_t t : group) {
       keep_[t] = !keep_[t];
@@ -65,7 +80,7 @@ class ManifoldRepair {
     const std::vector<uint32_t>* best = nullptr;
     for (const auto& g : groups) {
       const bool in = keep_[g[0]];
-      if ((in ? in_groups : out_groups) < 2) continue;
+      if (remove_only_ ? !in : (in ? in_groups : out_groups) < 2) continue;
       if (!std::all_of(g.begin(), g.end(), [&](uint32_t t) { return flippable(t); })) continue;
       if (!best || g.size() < best->size()) best = &g;
     }
