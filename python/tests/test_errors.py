@@ -121,7 +121,11 @@ def interrupt_child(body, ready, wait):
         except KeyboardInterrupt:
             print("interrupted", flush=True)
     """)
-    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    # SIGINT back to its default in the child: a harness started in the
+    # background by a shell without job control ignores it, and Python only
+    # installs its KeyboardInterrupt handler where SIGINT is not ignored.
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert child.stdout.readline().strip() == ready
     time.sleep(wait)
     sent = time.time()
