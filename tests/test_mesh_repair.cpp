@@ -52,15 +52,18 @@ vtm::TetMesh check_repaired(const vtm::Surface& s, double volume, double toleran
   return m;
 }
 
-double sphere_volume(const vtm::Surface& s) {
-  vtm::Surface copy = s;
-  return vtm::quality_report(vtm::mesh(copy,
-                                       [] {
-                                         vtm::Options o;
-                                         o.vertices = 300;
-                                         return o;
-                                       }()))
-      .volume;
+// The signed volume a closed, outward surface encloses.
+double enclosed_volume(const vtm::Surface& s) {
+  double v = 0;
+  for (size_t t = 0; t < s.num_triangles(); ++t) {
+    const double* a = &s.points[3 * s.triangles[3 * t]];
+    const double* b = &s.points[3 * s.triangles[3 * t + 1]];
+    const double* c = &s.points[3 * s.triangles[3 * t + 2]];
+    v += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+          a[2] * (b[0] * c[1] - b[1] * c[0])) /
+         6;
+  }
+  return v;
 }
 
 }  // namespace
@@ -92,9 +95,8 @@ TEST_CASE("repair: a sphere with a repeated inward patch, two tets sharing a ver
     const uint32_t* v = &sphere.triangles[3 * t];
     sphere.triangles.insert(sphere.triangles.end(), {v[0], v[2], v[1]});
   }
-  // The same sphere, closed, meshed without the option: the volume to match
-  // (the polyhedron's, which the extraction fits).
-  check_repaired(sphere, sphere_volume(vtm::make_sphere(1.0, 4)), 0.02);
+  // The volume of the closed polyhedron, which the mesh fits.
+  check_repaired(sphere, enclosed_volume(vtm::make_sphere(1.0, 4)), 0.02);
 
   vtm::Surface bowtie;  // the non-manifold vertex (0, 0, 0)
   bowtie.points = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, -1, 0, 0, 0, -1, 0, 0, 0, -1};
