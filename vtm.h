@@ -232,6 +232,13 @@ struct Progress {
   bool poll = false;
 };
 
+// Per material of a mesh with materials, what vtm::mesh reports.
+struct MaterialInfo {
+  int label = 0;
+  double input_volume = 0;  // of its region in the input (enclosed minus embedded)
+  size_t boundary_triangles = 0, interface_triangles = 0;  // of the input complex
+};
+
 // Figures of one run, for reports.
 struct MeshInfo {
   std::vector<std::string> repairs;  // what was fixed in the input
@@ -286,6 +293,9 @@ struct MeshInfo {
   // or connected pieces lost or split, with the budget that would mesh the
   // thin parts responsible.
   std::vector<std::string> warnings;
+  // With several materials (vtm::mesh on a list of surfaces): one entry
+  // per material, in label order; empty otherwise.
+  std::vector<MaterialInfo> materials;
 };
 
 // Meshes the domain bounded by a closed surface.
@@ -318,6 +328,70 @@ TetMesh mesh(const Surface& surface, const Options& options = {}, MeshInfo* info
 void mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& TV,
           Eigen::MatrixXi& TT, Eigen::MatrixXi* TF = nullptr, const Options& options = {},
           MeshInfo* info = nullptr);
+
+// ---- Several materials in one mesh -----------------------------------------
+//
+// Each material is a closed surface. A point belongs to the innermost
+// surface that contains it (the one of smallest enclosed volume), so a
+// surface inside another is a material embedded in it and the outer
+// material is the region between them. Surfaces may touch: triangles
+// with the same three vertex positions are one interface, shared by the two
+// materials on its sides. Voids are closed surfaces whose inside (where it
+// is innermost) is no material. Label of material i (0-based in the list):
+// i + 1.
+//
+// The output's refs (TetMesh::tet_refs, triangle_refs):
+//   tet_refs[t]       the label of the material of tet t (1, 2, ...);
+//   triangle_refs[f]  boundary_ref(i) = i for a triangle of the outer
+//                     boundary of material i (facing outside or a void),
+//                     interface_ref(i, j) = 1000 i + j for one of the
+//                     interface between materials i < j.
+// mesh.triangles lists the boundary and every interface triangle, each
+// once, oriented as a face of the tet of the larger label (its normal
+// points toward the smaller label, outside being 0).
+constexpr int kMaxMaterials = 999;
+constexpr int boundary_ref(int label) { return label; }
+constexpr int interface_ref(int i, int j) { return i < j ? 1000 * i + j : 1000 * j + i; }
+// The two labels of a triangle ref (b = 0 for a boundary ref).
+inline void ref_labels(int ref, int& a, int& b) {
+  a = ref >= 1000 ? ref / 1000 : ref;
+  b = ref >= 1000 ? ref % 1000 : 0;
+}
+
+// Meshes several materials in one go: every material's tets nearly
+// regular, the interfaces conforming (each interface triangle is a face of
+// one tet of each of its two materials), every material a valid sub-mesh
+// (its boundary a closed 2-manifold).
+// Inputs:  materials  closed surfaces, one material each (labels 1, 2, ...
+//                     in this order); each is validated as vtm::mesh's
+//                     surface is
+//          voids      closed surfaces whose inside is removed (may be empty)
+//          options    as for one surface; N is for the whole mesh, each
+//                     material gets its share by the sizing field
+// Output:  the mesh with tet_refs and triangle_refs as above; info's
+//          materials, if given.
+// Errors:  Error(BadInput) naming both surfaces and a triangle of each when
+//          two surfaces cross, overlap without coinciding, or touch along
+//          faces whose triangulations differ; as vtm::mesh otherwise.
+//          With one material and no void the mesh is vtm::mesh's, bit for
+//          bit, with tet_refs all 1 and triangle_refs all 1.
+TetMesh mesh(const std::vector<Surface>& materials, const std::vector<Surface>& voids,
+             const Options& options = {}, MeshInfo* info = nullptr);
+TetMesh mesh(const std::vector<Surface>& materials, const Options& options = {},
+             MeshInfo* info = nullptr);
+
+// The same on Eigen matrices: materials[i] = (V, F) of material i + 1.
+// Outputs: TV, TT as above, TL the label per tet (#TT), TF/TR (may be null)
+//          the boundary and interface triangles and their refs.
+void mesh(const std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXi>>& materials,
+          Eigen::MatrixXd& TV, Eigen::MatrixXi& TT, Eigen::VectorXi& TL,
+          Eigen::MatrixXi* TF = nullptr, Eigen::VectorXi* TR = nullptr,
+          const Options& options = {}, MeshInfo* info = nullptr);
+
+// The closed shells of a surface (its edge-connected pieces), each as a
+// surface of its own, in the order of their first triangle (`vtm mesh
+// --materials`: one multi-shell file, one material per shell).
+std::vector<Surface> split_shells(const Surface& s);
 
 // Writes a mesh; the format follows the extension of path (case-insensitive):
 //   .mesh  Medit (MeshVersionFormatted 2), 1-based.
