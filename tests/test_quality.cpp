@@ -13,6 +13,7 @@
 //    JSON that python's json module parses.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -204,6 +205,122 @@ TEST_CASE("check_mesh: a valid cube and a valid Delaunay mesh") {
   CHECK(vtm::check_mesh(cube).empty());
   const vtm::TetMesh d = vtm_test::delaunay_mesh(400, 3, true);
   CHECK(vtm::check_mesh(d).empty());
+}
+
+namespace {
+
+// Two tets sharing the facet (1, 2, 3): (0, 1, 2, 3) and the one with
+// vertex 4 = (1, 1, 1) on the other side, both positively oriented.
+vtm::TetMesh two_tets() {
+  vtm::TetMesh m;
+  m.points = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1};
+  m.tets = {0, 1, 2, 3, 1, 3, 2, 4};
+  for (size_t t = 0; t < 2; ++t) {
+    uint32_t* v = &m.tets[4 * t];
+    if (vtm::tet_volume(&m.points[3 * v[0]], &m.points[3 * v[1]], &m.points[3 * v[2]],
+                        &m.points[3 * v[3]]) < 0)
+      std::swap(v[2], v[3]);
+  }
+  return m;
+}
+
+// Signed volume enclosed by the triangles of tris with ref `ref` (those
+// with ref `reversed_ref` counted reversed): 1/6 sum of det(a, b, c).
+double enclosed(const vtm::TetMesh& m, const std::vector<uint32_t>& tris,
+                const std::vector<int>& refs, int ref, int reversed_ref) {
+  const double o[3] = {0, 0, 0};
+  double v = 0;
+  for (size_t i = 0; i < refs.size(); ++i) {
+    const double* a = &m.points[3 * size_t(tris[3 * i])];
+    const double* b = &m.points[3 * size_t(tris[3 * i + 1])];
+    const double* c = &m.points[3 * size_t(tris[3 * i + 2])];
+    if (refs[i] == ref) v += vtm::tet_volume(o, a, b, c);
+    if (refs[i] == reversed_ref) v -= vtm::tet_volume(o, a, b, c);
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("region_triangles: two tets of different refs share an interface triangle") {
+  vtm::TetMesh m = two_tets();
+  const double centroid0[3] = {0.25, 0.25, 0.25}, centroid1[3] = {0.5, 0.5, 0.5};
+  const std::vector<uint32_t> bd = vtm::boundary_triangles(m);
+  REQUIRE(bd.size() == 18);
+
+  // No refs, or equal refs: the boundary, refs boundary_ref(label).
+  std::vector<int> refs{-1};
+  CHECK(vtm::region_triangles(m, &refs) == bd);
+  CHECK(refs == std::vector<int>(6, 0));
+  CHECK(vtm::region_triangles(m) == bd);
+  m.tet_refs = {3, 3};
+  CHECK(vtm::region_triangles(m, &refs) == bd);
+  CHECK(refs == std::vector<int>(6, 3));
+
+  // Labels 1 and 2: the 6 boundary facets and the interface, a face of tet 1
+  // (label 2) whose normal points into tet 0 (label 1), in tet order.
+  auto interface_of = [&](const std::vector<uint32_t>& tris, const std::vector<int>& refs) {
+    REQUIRE(std::count(refs.begin(), refs.end(), 1002) == 1);
+    const size_t i = size_t(std::find(refs.begin(), refs.end(), 1002) - refs.begin());
+    std::vector<uint32_t> sorted(&tris[3 * i], &tris[3 * i + 3]);
+    std::sort(sorted.begin(), sorted.end());
+    CHECK(sorted == std::vector<uint32_t>{1, 2, 3});
+    return i;
+  };
+  m.tet_refs = {1, 2};
+  std::vector<uint32_t> tris = vtm::region_triangles(m, &refs);
+  REQUIRE(tris.size() == 21);
+  size_t i = interface_of(tris, refs);
+  CHECK(i >= 3);  // after tet 0's three boundary facets
+  CHECK(std::vector<int>(refs.begin(), refs.begin() + 3) == std::vector<int>{1, 1, 1});
+  CHECK(std::count(refs.begin(), refs.end(), 2) == 3);
+  for (int k = 0; k < 9; ++k) CHECK(tris[size_t(k)] == bd[size_t(k)]);  // tet 0's boundary
+  const double* p[3];
+  for (int k = 0; k < 3; ++k) p[k] = &m.points[3 * size_t(tris[3 * i + size_t(k)])];
+  CHECK(vtm::tet_volume(p[0], p[1], p[2], centroid0) > 0);  // in front of the triangle
+  CHECK(vtm::tet_volume(p[0], p[1], p[2], centroid1) < 0);  // behind it: inside its tet
+
+  // Labels 2 and 1: the interface is now a face of tet 0, among its facets.
+  m.tet_refs = {2, 1};
+  tris = vtm::region_triangles(m, &refs);
+  REQUIRE(tris.size() == 21);
+  i = interface_of(tris, refs);
+  CHECK(i < 4);
+  CHECK(std::vector<int>(refs.begin() + 4, refs.end()) == std::vector<int>{1, 1, 1});
+  for (int k = 0; k < 3; ++k) p[k] = &m.points[3 * size_t(tris[3 * i + size_t(k)])];
+  CHECK(vtm::tet_volume(p[0], p[1], p[2], centroid1) > 0);
+  CHECK(vtm::tet_volume(p[0], p[1], p[2], centroid0) < 0);
+  CHECK(vtm::interface_ref(2, 1) == 1002);
+}
+
+TEST_CASE("region_triangles: a cube of 6 tets in two materials") {
+  vtm::TetMesh m = vtm_test::cube_mesh();
+  const std::vector<uint32_t> bd = vtm::boundary_triangles(m);
+  m.tet_refs = {1, 1, 1, 2, 2, 2};
+  std::vector<int> refs;
+  const std::vector<uint32_t> tris = vtm::region_triangles(m, &refs);
+  // 12 boundary triangles (2 per tet) and the 2 facets between tets 2, 3
+  // and 5, 0; each once.
+  REQUIRE(tris.size() == 3 * 14);
+  REQUIRE(refs.size() == 14);
+  CHECK(std::count(refs.begin(), refs.end(), 1) == 6);
+  CHECK(std::count(refs.begin(), refs.end(), 2) == 6);
+  CHECK(std::count(refs.begin(), refs.end(), 1002) == 2);
+  // The boundary triangles are those of boundary_triangles, in the same order.
+  std::vector<uint32_t> boundary_part;
+  for (size_t i = 0; i < refs.size(); ++i)
+    if (refs[i] < 1000) boundary_part.insert(boundary_part.end(), &tris[3 * i], &tris[3 * i + 3]);
+  CHECK(boundary_part == bd);
+  // Each material is closed: its boundary triangles and the interfaces
+  // (reversed for material 1, the smaller label) enclose half the cube.
+  CHECK(enclosed(m, tris, refs, 1, 1002) == doctest::Approx(0.5).epsilon(1e-14));
+  CHECK(enclosed(m, tris, refs, 2, -1) + enclosed(m, tris, refs, 1002, -1) ==
+        doctest::Approx(0.5).epsilon(1e-14));
+  // Deterministic; all one label gives the boundary again.
+  CHECK(vtm::region_triangles(m) == tris);
+  m.tet_refs.assign(6, 2);
+  CHECK(vtm::region_triangles(m, &refs) == bd);
+  CHECK(refs == std::vector<int>(12, 2));
 }
 
 TEST_CASE("check_mesh: an inverted tet and a flat tet") {

@@ -116,6 +116,43 @@ std::vector<uint32_t> boundary_from(const TetMesh& m, const std::vector<FacetKey
   return tris;
 }
 
+// The label of tet t (0 when tet_refs is empty).
+inline int tet_label(const TetMesh& m, size_t t) { return m.tet_refs.empty() ? 0 : m.tet_refs[t]; }
+
+// The region triangles from sorted facets: the facets in exactly one tet
+// (outward of it, ref boundary_ref of its label) and those of two tets of
+// different labels (a face of the tet of the larger label, ref
+// interface_ref), ordered by (tet, local facet). Facets in more than two
+// tets are left out. refs, if given, receives one ref per triangle.
+std::vector<uint32_t> regions_from(const TetMesh& m, const std::vector<FacetKey>& f,
+                                   std::vector<int>* refs) {
+  std::vector<std::pair<uint32_t, int>> codes;  // (4 * tet + facet, ref)
+  for (size_t i = 0; i < f.size();) {
+    size_t j = i + 1;
+    while (j < f.size() && same_facet(f[i], f[j])) ++j;
+    if (j - i == 1) {
+      codes.emplace_back(4 * f[i].tet + f[i].facet, boundary_ref(tet_label(m, f[i].tet)));
+    } else if (j - i == 2) {
+      const int a = tet_label(m, f[i].tet), b = tet_label(m, f[i + 1].tet);
+      if (a != b) {
+        const FacetKey& k = a > b ? f[i] : f[i + 1];
+        codes.emplace_back(4 * k.tet + k.facet, interface_ref(a, b));
+      }
+    }
+    i = j;
+  }
+  std::sort(codes.begin(), codes.end());
+  std::vector<uint32_t> tris(3 * codes.size());
+  if (refs) refs->resize(codes.size());
+  for (size_t i = 0; i < codes.size(); ++i) {
+    const size_t t = codes[i].first / 4;
+    const int k = int(codes[i].first % 4);
+    for (int c = 0; c < 3; ++c) tris[3 * i + c] = m.tets[4 * t + kFacet[k][c]];
+    if (refs) (*refs)[i] = codes[i].second;
+  }
+  return tris;
+}
+
 // Problems grouped by kind: at most `max` messages of each kind are kept,
 // the rest counted.
 class Problems {
@@ -484,6 +521,11 @@ TetShape tet_shape(const double* a, const double* b, const double* c, const doub
 
 std::vector<uint32_t> boundary_triangles(const TetMesh& mesh) {
   return quality_detail::boundary_from(mesh, quality_detail::sorted_facets(mesh));
+}
+
+std::vector<uint32_t> region_triangles(const TetMesh& mesh, std::vector<int>* refs) {
+  using namespace quality_detail;
+  return regions_from(mesh, sorted_facets(mesh), refs);
 }
 
 namespace quality_detail {

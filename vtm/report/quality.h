@@ -48,6 +48,19 @@ TetShape tet_shape(const double* a, const double* b, const double* c, const doub
 // the order of their tets. Requires valid vertex indices (see check_mesh).
 std::vector<uint32_t> boundary_triangles(const TetMesh& mesh);
 
+// The boundary and the interfaces of the regions (materials, by
+// mesh.tet_refs; see "Several materials in one mesh" in vtm.h): the facets
+// of exactly one tet, oriented counterclockwise seen from outside it, with
+// ref boundary_ref(its label), and the facets shared by two tets of
+// different labels a and b, oriented as a face of the tet of the larger
+// label (counterclockwise seen from outside that tet: the normal points
+// toward the smaller label), with ref interface_ref(a, b); 3 indices each,
+// in the order of their tets (as boundary_triangles). refs, if given,
+// receives one ref per triangle. With tet_refs empty (label 0) or all
+// equal, the triangles are boundary_triangles(mesh). Facets in more than
+// two tets are left out. Requires valid vertex indices (see check_mesh).
+std::vector<uint32_t> region_triangles(const TetMesh& mesh, std::vector<int>* refs = nullptr);
+
 // check_mesh (the validity of a mesh) is declared in vtm.h.
 
 // The connected pieces of a mesh: tets are connected when they share a
