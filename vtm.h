@@ -458,6 +458,14 @@ TetMesh read_mesh(const std::string& path);
 // triangles around every boundary vertex a single fan; every vertex used by a
 // tet; when mesh.triangles is not empty, that it is the computed boundary
 // (as a set of oriented triangles, each once); refs arrays of the right size.
+// When tet_refs has two or more distinct values (several materials, see
+// "Several materials in one mesh"), also: the own boundary of every
+// material (the facets of exactly one of its tets within its sub-mesh) a
+// closed 2-manifold as above, the problems naming the material; and, when
+// mesh.triangles is not empty, that it is region_triangles (vtm/report/
+// quality.h: the boundary and the interfaces, each interface triangle a
+// face of the tet of the larger ref) instead of the boundary, and
+// triangle_refs, when given, their refs (boundary_ref, interface_ref).
 // At most max_per_kind messages of each kind are listed, then a count of the
 // rest. When indices are out of range only the index problems are reported.
 std::vector<std::string> check_mesh(const TetMesh& mesh, size_t max_per_kind = 10);

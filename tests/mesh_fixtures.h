@@ -109,7 +109,11 @@ inline vtm::TetMesh cube_mesh(double lo = 0.0, double side = 1.0) {
 
 // The Delaunay tetrahedralization of n random points in a box (random
 // doubles, all 53 bits used), with its boundary triangles; refs when asked:
-// triangle refs 1..3, tet refs 1 or 2 (by the centroid's x).
+// two materials, tet refs 1 or 2 (by the centroid's x, then the tets around
+// an edge or a vertex where a material's own boundary is not a manifold
+// moved to material 1 until there is none, so that check_mesh finds it
+// valid), the triangles and their refs those of region_triangles (the
+// boundary, refs 1 and 2, and the interface, 1002).
 inline vtm::TetMesh delaunay_mesh(size_t n, uint64_t seed, bool refs) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -124,12 +128,33 @@ inline vtm::TetMesh delaunay_mesh(size_t n, uint64_t seed, bool refs) {
   m.tets = d.finite_tets();  // 4 vertex indices per tet, positively oriented
   m.triangles = vtm::boundary_triangles(m);
   if (refs) {
-    for (size_t i = 0; i < m.triangles.size() / 3; ++i) m.triangle_refs.push_back(1 + int(i % 3));
     for (size_t t = 0; t < m.num_tets(); ++t) {
       double x = 0;
       for (int k = 0; k < 4; ++k) x += m.points[3 * size_t(m.tets[4 * t + k])];
       m.tet_refs.push_back(x / 4 < 0.3 ? 1 : 2);
     }
+    m.triangles.clear();  // check the tets only
+    for (;;) {
+      std::vector<char> bad(m.num_vertices(), 0);
+      std::vector<std::pair<uint32_t, uint32_t>> bad_edges;
+      for (const std::string& p : vtm::check_mesh(m, size_t(-1))) {
+        int label;
+        unsigned a, b;
+        if (std::sscanf(p.c_str(), "material %d: boundary edge (%u, %u)", &label, &a, &b) == 3)
+          bad_edges.emplace_back(a, b);
+        else if (std::sscanf(p.c_str(), "material %d: boundary vertex %u:", &label, &a) == 2)
+          bad[a] = 1;
+      }
+      if (bad_edges.empty() && std::find(bad.begin(), bad.end(), 1) == bad.end()) break;
+      for (size_t t = 0; t < m.num_tets(); ++t) {
+        const uint32_t* v = &m.tets[4 * t];
+        auto has = [&](uint32_t x) { return std::find(v, v + 4, x) != v + 4; };
+        bool move = bad[v[0]] || bad[v[1]] || bad[v[2]] || bad[v[3]];
+        for (const auto& e : bad_edges) move = move || (has(e.first) && has(e.second));
+        if (move) m.tet_refs[t] = 1;
+      }
+    }
+    m.triangles = vtm::region_triangles(m, &m.triangle_refs);
   }
   return m;
 }

@@ -51,7 +51,8 @@ TEST_CASE("vtm quality reports a valid mesh in every readable format") {
     CHECK(contains(r.out, "Mesh quality: " + dir + "/" + f));
     CHECK(figure(r.out, "vertices") == "300");
     CHECK(figure(r.out, "tetrahedra") == std::to_string(m.num_tets()));
-    CHECK(figure(r.out, "boundary triangles") == std::to_string(m.triangles.size() / 3));
+    CHECK(figure(r.out, "boundary triangles") ==
+          std::to_string(vtm::boundary_triangles(m).size() / 3));
     CHECK(contains(r.out, rr_min));
     CHECK(contains(r.out, "Radius ratio histogram"));
     CHECK(contains(r.out, "Dihedral angle histogram"));

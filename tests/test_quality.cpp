@@ -323,6 +323,93 @@ TEST_CASE("region_triangles: a cube of 6 tets in two materials") {
   CHECK(refs == std::vector<int>(12, 2));
 }
 
+TEST_CASE("check_mesh with several materials: the interfaces, the refs, each material closed") {
+  vtm::TetMesh m = vtm_test::cube_mesh();
+  m.tet_refs = {1, 1, 1, 2, 2, 2};
+  // Without triangles only the tets are checked: both halves are closed.
+  CHECK(vtm::check_mesh(m) == std::vector<std::string>{});
+  m.triangles = vtm::region_triangles(m, &m.triangle_refs);
+  CHECK(vtm::check_mesh(m) == std::vector<std::string>{});
+  size_t interface = 0;
+  while (m.triangle_refs[interface] != 1002) ++interface;
+  const uint32_t* f = &m.triangles[3 * interface];
+  const std::string name = "triangle " + std::to_string(interface) + " (" + std::to_string(f[0]) +
+                           ", " + std::to_string(f[1]) + ", " + std::to_string(f[2]) + ")";
+
+  // The boundary alone (as for one material) is not enough.
+  vtm::TetMesh boundary_only = m;
+  boundary_only.triangles = vtm::boundary_triangles(m);
+  boundary_only.triangle_refs.assign(12, 1);
+  std::vector<std::string> p = vtm::check_mesh(boundary_only);
+  CHECK(has(p, "interface facet ("));
+  CHECK(has(p, "the interface between materials 1 and 2, is missing from the triangles"));
+  CHECK(has(p, "has ref 1, must be 2 (the boundary of material 2)"));
+
+  // Not strict (a mesh from another program): the differences are notes.
+  vtm::QualityOptions foreign;
+  foreign.triangles_must_be_boundary = false;
+  const vtm::QualityReport r = vtm::quality_report(boundary_only, nullptr, foreign);
+  CHECK(r.problems.empty());
+  INFO(joined(r.notes));
+  REQUIRE(r.notes.size() == 3);
+  CHECK(r.notes[0] ==
+        "the 12 triangles listed in the mesh are not exactly its 14 boundary facets, outward, and "
+        "interface facets, each a face of the tet of the larger material:");
+  CHECK(has(r.notes, "the interface between materials 1 and 2, is missing from the triangles"));
+
+  // An interface triangle facing the larger material.
+  vtm::TetMesh flipped = m;
+  std::swap(flipped.triangles[3 * interface], flipped.triangles[3 * interface + 1]);
+  p = vtm::check_mesh(flipped);
+  INFO(joined(p));
+  CHECK(p.size() == 1);
+  CHECK(has(p, "triangle " + std::to_string(interface) + " ("));
+  CHECK(has(p, "is a facet of the interface between materials 1 and 2 with the wrong orientation"));
+
+  // A wrong ref, and a facet inside one material listed.
+  vtm::TetMesh wrong_ref = m;
+  wrong_ref.triangle_refs[interface] = 2;
+  p = vtm::check_mesh(wrong_ref);
+  CHECK(p ==
+        std::vector<std::string>{name + " has ref 2, must be 1002 (the interface between materials "
+                                        "1 and 2)"});
+  vtm::TetMesh inner = m;
+  inner.triangles.insert(inner.triangles.end(), {0, 2, 6});  // between tets 0 and 1 (material 1)
+  inner.triangle_refs.push_back(1);
+  CHECK(has(vtm::check_mesh(inner),
+            "is neither a boundary facet of the tets nor a facet between "
+            "tets of different materials"));
+
+  // Labels 2 and 1 the other way: the interface triangles are the faces of
+  // tets 0 and 2 now; the same triangles, reversed, are refused.
+  vtm::TetMesh swapped = m;
+  swapped.tet_refs = {2, 2, 2, 1, 1, 1};
+  CHECK(has(vtm::check_mesh(swapped), "with the wrong orientation"));
+  swapped.triangles = vtm::region_triangles(swapped, &swapped.triangle_refs);
+  CHECK(vtm::check_mesh(swapped).empty());
+
+  // A material that is not a manifold: tets 0 and 3 (opposite around the
+  // cube's diagonal, sharing only the edge (0, 6)) in material 2, the rest in
+  // material 1. The whole cube is fine; each material's own boundary has
+  // the diagonal in 4 triangles.
+  vtm::TetMesh pinched = vtm_test::cube_mesh();
+  pinched.tet_refs = {2, 1, 1, 2, 1, 1};
+  p = vtm::check_mesh(pinched);
+  INFO(joined(p));
+  CHECK(has(p, "material 1: boundary edge (0, 6) is in 4 boundary triangles (must be 2)"));
+  CHECK(has(p, "material 2: boundary edge (0, 6) is in 4 boundary triangles (must be 2)"));
+  CHECK(!has(p, "\nboundary edge"));
+  for (const std::string& s : p) CHECK(s.rfind("material ", 0) == 0);
+  pinched.triangles = vtm::region_triangles(pinched, &pinched.triangle_refs);
+  CHECK(vtm::check_mesh(pinched) == p);  // the triangles are right, the materials are not
+
+  // All refs equal: checked as one material, its triangle refs unchecked.
+  pinched.tet_refs.assign(6, 4);
+  pinched.triangles = vtm::boundary_triangles(pinched);
+  pinched.triangle_refs.assign(12, 9);
+  CHECK(vtm::check_mesh(pinched).empty());
+}
+
 TEST_CASE("check_mesh: an inverted tet and a flat tet") {
   vtm::TetMesh m = vtm_test::cube_mesh();
   std::swap(m.tets[4 * 2 + 0], m.tets[4 * 2 + 1]);

@@ -146,7 +146,11 @@ TEST_CASE("flips round the bad tets of vertices that cannot move") {
   CHECK(s.flips > 10);
   CHECK(s.moves == 0);
   CHECK(s.collapses == 0);
-  CHECK(vtm::check_mesh(m).empty());
+  // Two materials: the repair lists the boundary triangles only; with the
+  // interfaces (region_triangles) the mesh and each material are valid.
+  vtm::TetMesh regions = m;
+  regions.triangles = vtm::region_triangles(m, &regions.triangle_refs);
+  CHECK(vtm::check_mesh(regions) == std::vector<std::string>{});
   CHECK(m.tet_refs.size() == m.num_tets());
   // Each peel removes one bad tet; the flips removed more.
   CHECK(s.bad_after + s.peeled + s.flips / 2 <= bad_before);

@@ -116,41 +116,78 @@ std::vector<uint32_t> boundary_from(const TetMesh& m, const std::vector<FacetKey
   return tris;
 }
 
-// The label of tet t (0 when tet_refs is empty).
-inline int tet_label(const TetMesh& m, size_t t) { return m.tet_refs.empty() ? 0 : m.tet_refs[t]; }
+// The label of tet t (0 when tet_refs is empty or of the wrong size).
+inline int tet_label(const TetMesh& m, size_t t) {
+  return m.tet_refs.size() == m.num_tets() ? m.tet_refs[t] : 0;
+}
+
+// True when tet_refs gives the tets two or more distinct labels: the mesh
+// has several materials (regions).
+bool several_labels(const TetMesh& m) {
+  if (m.tet_refs.size() != m.num_tets()) return false;
+  for (int r : m.tet_refs)
+    if (r != m.tet_refs[0]) return true;
+  return false;
+}
+
+// A region triangle: the facet code 4 * tet + local facet, its ref, and the
+// labels on its two sides (`outside` for a boundary facet).
+struct RegionFacet {
+  uint32_t code;
+  int ref, label, other;
+  bool outside;
+};
 
 // The region triangles from sorted facets: the facets in exactly one tet
 // (outward of it, ref boundary_ref of its label) and those of two tets of
 // different labels (a face of the tet of the larger label, ref
 // interface_ref), ordered by (tet, local facet). Facets in more than two
-// tets are left out. refs, if given, receives one ref per triangle.
-std::vector<uint32_t> regions_from(const TetMesh& m, const std::vector<FacetKey>& f,
-                                   std::vector<int>* refs) {
-  std::vector<std::pair<uint32_t, int>> codes;  // (4 * tet + facet, ref)
+// tets are left out. both_sides: each interface facet once per side, as a
+// face of each of its two tets (the regions' own boundaries).
+std::vector<RegionFacet> region_facets(const TetMesh& m, const std::vector<FacetKey>& f,
+                                       bool both_sides = false) {
+  std::vector<RegionFacet> r;
   for (size_t i = 0; i < f.size();) {
     size_t j = i + 1;
     while (j < f.size() && same_facet(f[i], f[j])) ++j;
     if (j - i == 1) {
-      codes.emplace_back(4 * f[i].tet + f[i].facet, boundary_ref(tet_label(m, f[i].tet)));
+      const int a = tet_label(m, f[i].tet);
+      r.push_back({4 * f[i].tet + f[i].facet, boundary_ref(a), a, 0, true});
     } else if (j - i == 2) {
       const int a = tet_label(m, f[i].tet), b = tet_label(m, f[i + 1].tet);
-      if (a != b) {
-        const FacetKey& k = a > b ? f[i] : f[i + 1];
-        codes.emplace_back(4 * k.tet + k.facet, interface_ref(a, b));
+      for (int side = 0; side < 2 && a != b; ++side) {
+        const FacetKey& k = f[i + size_t(side)];
+        const int own = side ? b : a, other = side ? a : b;
+        if (both_sides || own > other)
+          r.push_back({4 * k.tet + k.facet, interface_ref(a, b), own, other, false});
       }
     }
     i = j;
   }
-  std::sort(codes.begin(), codes.end());
-  std::vector<uint32_t> tris(3 * codes.size());
-  if (refs) refs->resize(codes.size());
-  for (size_t i = 0; i < codes.size(); ++i) {
-    const size_t t = codes[i].first / 4;
-    const int k = int(codes[i].first % 4);
-    for (int c = 0; c < 3; ++c) tris[3 * i + c] = m.tets[4 * t + kFacet[k][c]];
-    if (refs) (*refs)[i] = codes[i].second;
-  }
+  std::sort(r.begin(), r.end(),
+            [](const RegionFacet& x, const RegionFacet& y) { return x.code < y.code; });
+  return r;
+}
+
+// The 3 vertex indices of a facet code, outward of its tet.
+inline void facet_vertices(const TetMesh& m, uint32_t code, uint32_t* v) {
+  const size_t t = code / 4;
+  const int k = int(code % 4);
+  for (int c = 0; c < 3; ++c) v[c] = m.tets[4 * t + kFacet[k][c]];
+}
+
+std::vector<uint32_t> triangles_of(const TetMesh& m, const std::vector<RegionFacet>& r) {
+  std::vector<uint32_t> tris(3 * r.size());
+  for (size_t i = 0; i < r.size(); ++i) facet_vertices(m, r[i].code, &tris[3 * i]);
   return tris;
+}
+
+// What a region facet separates, for messages: "the boundary of material
+// 2", "the interface between materials 1 and 2".
+std::string region_facet_name(const RegionFacet& r) {
+  if (r.outside) return format("the boundary of material %d", r.label);
+  return format("the interface between materials %d and %d", std::min(r.label, r.other),
+                std::max(r.label, r.other));
 }
 
 // Problems grouped by kind: at most `max` messages of each kind are kept,
@@ -158,7 +195,7 @@ std::vector<uint32_t> regions_from(const TetMesh& m, const std::vector<FacetKey>
 class Problems {
  public:
   explicit Problems(size_t max) : max_(max) {}
-  void add(const char* kind, const std::string& message) {
+  void add(const std::string& kind, const std::string& message) {
     size_t& n = count_[kind];
     if (n++ < max_) list_.push_back(message);
   }
@@ -241,14 +278,21 @@ inline bool tri_less(const Tri& x, const Tri& y) {
 inline bool tri_equal(const Tri& x, const Tri& y) {
   return x.v[0] == y.v[0] && x.v[1] == y.v[1] && x.v[2] == y.v[2];
 }
-inline bool contains(const std::vector<Tri>& sorted, const Tri& t) {
+// The entry of `sorted` equal to t, or null.
+inline const Tri* find_tri(const std::vector<Tri>& sorted, const Tri& t) {
   auto it = std::lower_bound(sorted.begin(), sorted.end(), t, tri_less);
-  return it != sorted.end() && tri_equal(*it, t);
+  return it != sorted.end() && tri_equal(*it, t) ? &*it : nullptr;
+}
+inline bool contains(const std::vector<Tri>& sorted, const Tri& t) {
+  return find_tri(sorted, t) != nullptr;
 }
 
 // The boundary must be a closed, consistently oriented 2-manifold: edges
-// and vertex fans.
-void check_boundary(const std::vector<uint32_t>& bd, Problems& p) {
+// and vertex fans. `who`, when not empty, names a material ("material 2")
+// whose own boundary bd is: its messages start with it and are counted as
+// kinds of their own.
+void check_boundary(const std::vector<uint32_t>& bd, Problems& p, const std::string& who = "") {
+  const std::string kind = who.empty() ? "" : "material ", say = who.empty() ? "" : who + ": ";
   const size_t nb = bd.size() / 3;
   // Edges: (lo, hi, forward) for each directed edge of each triangle.
   struct Edge {
@@ -268,13 +312,14 @@ void check_boundary(const std::vector<uint32_t>& bd, Problems& p) {
     size_t j = i + 1;
     while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
     if (j - i != 2)
-      p.add("boundary edge",
-            format("boundary edge (%u, %u) is in %zu boundary triangles (must be 2)", edges[i].lo,
-                   edges[i].hi, j - i));
+      p.add(kind + "boundary edge",
+            say + format("boundary edge (%u, %u) is in %zu boundary triangles (must be 2)",
+                         edges[i].lo, edges[i].hi, j - i));
     else if (edges[i].forward == edges[i + 1].forward)
-      p.add("boundary orientation",
-            format("boundary edge (%u, %u) has the same direction in its two boundary triangles",
-                   edges[i].lo, edges[i].hi));
+      p.add(kind + "boundary orientation",
+            say + format("boundary edge (%u, %u) has the same direction in its two boundary "
+                         "triangles",
+                         edges[i].lo, edges[i].hi));
     i = j;
   }
 
@@ -316,16 +361,20 @@ void check_boundary(const std::vector<uint32_t>& bd, Problems& p) {
       }
     const size_t components = tris - merges;
     if (components > 1)
-      p.add("boundary vertex",
-            format("boundary vertex %u: its boundary triangles form %zu separate fans (must be one "
-                   "disk: the boundary is not a manifold there)",
-                   corners[i].center, components));
+      p.add(kind + "boundary vertex",
+            say + format("boundary vertex %u: its boundary triangles form %zu separate fans (must "
+                         "be one disk: the boundary is not a manifold there)",
+                         corners[i].center, components));
     i = j;
   }
 }
 
 // The listed triangles must be the computed boundary, each once, outward.
-void check_triangles(const TetMesh& m, const std::vector<uint32_t>& bd, Problems& p) {
+// With regions (one per triangle of bd, which is then the region triangles
+// of a mesh of several materials), the interfaces are named as such, and
+// with refs the triangle_refs must be the region refs.
+void check_triangles(const TetMesh& m, const std::vector<uint32_t>& bd, Problems& p,
+                     const std::vector<RegionFacet>* regions = nullptr, bool refs = false) {
   std::vector<Tri> computed, given;
   for (size_t i = 0; i < bd.size() / 3; ++i)
     computed.push_back(canonical(bd[3 * i], bd[3 * i + 1], bd[3 * i + 2], uint32_t(i)));
@@ -340,14 +389,33 @@ void check_triangles(const TetMesh& m, const std::vector<uint32_t>& bd, Problems
       p.add("triangles", format("triangle %u (%u, %u, %u) is listed twice (also as triangle %u)",
                                 sorted_given[i].index, sorted_given[i].v[0], sorted_given[i].v[1],
                                 sorted_given[i].v[2], sorted_given[i - 1].index));
+  refs = refs && regions && m.triangle_refs.size() == given.size();
   for (const Tri& t : given) {
-    if (contains(computed, t)) continue;
-    const Tri reversed = canonical(t.v[0], t.v[2], t.v[1], t.index);
     const uint32_t i = t.index;
     const uint32_t* v = &m.triangles[3 * size_t(i)];
-    if (contains(computed, reversed))
+    if (const Tri* c = find_tri(computed, t)) {
+      const RegionFacet* r = regions ? &(*regions)[c->index] : nullptr;
+      if (refs && m.triangle_refs[i] != r->ref)
+        p.add("triangle refs",
+              format("triangle %u (%u, %u, %u) has ref %d, must be %d (%s)", i, v[0], v[1], v[2],
+                     m.triangle_refs[i], r->ref, region_facet_name(*r).c_str()));
+      continue;
+    }
+    const Tri reversed = canonical(t.v[0], t.v[2], t.v[1], t.index);
+    const Tri* c = find_tri(computed, reversed);
+    if (c && regions && !(*regions)[c->index].outside)
+      p.add("triangles",
+            format("triangle %u (%u, %u, %u) is a facet of %s with the wrong orientation (must "
+                   "be a face of the tet of the larger material, counterclockwise seen from "
+                   "outside it)",
+                   i, v[0], v[1], v[2], region_facet_name((*regions)[c->index]).c_str()));
+    else if (c)
       p.add("triangles", format("triangle %u (%u, %u, %u) is a boundary facet with the wrong "
                                 "orientation (must be counterclockwise seen from outside)",
+                                i, v[0], v[1], v[2]));
+    else if (regions)
+      p.add("triangles", format("triangle %u (%u, %u, %u) is neither a boundary facet of the tets "
+                                "nor a facet between tets of different materials",
                                 i, v[0], v[1], v[2]));
     else
       p.add("triangles", format("triangle %u (%u, %u, %u) is not a boundary facet of the tets", i,
@@ -357,10 +425,26 @@ void check_triangles(const TetMesh& m, const std::vector<uint32_t>& bd, Problems
     const Tri reversed = canonical(t.v[0], t.v[2], t.v[1], t.index);
     if (!contains(sorted_given, t) && !contains(sorted_given, reversed)) {
       const uint32_t* v = &bd[3 * size_t(t.index)];
-      p.add("triangles",
-            format("boundary facet (%u, %u, %u) is missing from the triangles", v[0], v[1], v[2]));
+      const RegionFacet* r = regions ? &(*regions)[t.index] : nullptr;
+      if (r && !r->outside)
+        p.add("triangles", format("interface facet (%u, %u, %u), %s, is missing from the triangles",
+                                  v[0], v[1], v[2], region_facet_name(*r).c_str()));
+      else
+        p.add("triangles", format("boundary facet (%u, %u, %u) is missing from the triangles", v[0],
+                                  v[1], v[2]));
     }
   }
+}
+
+// The own boundary of every material (the facets of exactly one of its
+// tets within its sub-mesh: the mesh's boundary and both sides of every
+// interface) must be a closed 2-manifold, as the whole mesh's; materials in
+// label order.
+void check_materials(const TetMesh& m, const std::vector<FacetKey>& f, Problems& p) {
+  std::map<int, std::vector<RegionFacet>> by_label;
+  for (const RegionFacet& r : region_facets(m, f, true)) by_label[r.label].push_back(r);
+  for (const auto& lr : by_label)
+    check_boundary(triangles_of(m, lr.second), p, format("material %d", lr.first));
 }
 
 // Sampled one-sided distances from the triangles (pts, tris) to `tree`:
@@ -525,7 +609,12 @@ std::vector<uint32_t> boundary_triangles(const TetMesh& mesh) {
 
 std::vector<uint32_t> region_triangles(const TetMesh& mesh, std::vector<int>* refs) {
   using namespace quality_detail;
-  return regions_from(mesh, sorted_facets(mesh), refs);
+  const std::vector<RegionFacet> r = region_facets(mesh, sorted_facets(mesh));
+  if (refs) {
+    refs->resize(r.size());
+    for (size_t i = 0; i < r.size(); ++i) (*refs)[i] = r[i].ref;
+  }
+  return triangles_of(mesh, r);
 }
 
 namespace quality_detail {
@@ -586,13 +675,22 @@ std::vector<std::string> check_mesh_with(const TetMesh& m, size_t max_per_kind, 
   }
   std::vector<uint32_t> bd = boundary_from(m, f);
   check_boundary(bd, p);
+  const bool several = several_labels(m);
+  if (several) check_materials(m, f, p);
 
   std::vector<char> used(nv, 0);
   for (uint32_t v : m.tets) used[v] = 1;
   for (size_t i = 0; i < nv; ++i)
     if (!used[i]) p.add("unused vertex", format("vertex %zu is not used by any tet", i));
 
-  if (triangles && !m.triangles.empty()) check_triangles(m, bd, p);
+  if (triangles && !m.triangles.empty()) {
+    if (several) {
+      const std::vector<RegionFacet> r = region_facets(m, f);
+      check_triangles(m, triangles_of(m, r), p, &r, true);
+    } else {
+      check_triangles(m, bd, p);
+    }
+  }
   if (boundary) *boundary = std::move(bd);
   return p.finish();
 }
@@ -620,13 +718,26 @@ QualityReport quality_report(const TetMesh& mesh, const Surface* input,
   r.boundary_triangles = bd.size() / 3;
   if (!options.triangles_must_be_boundary && !mesh.triangles.empty()) {
     Problems notes(10);
-    check_triangles(mesh, bd, notes);
-    r.notes = notes.finish();
-    if (!r.notes.empty())
-      r.notes.insert(r.notes.begin(),
-                     format("the %zu triangles listed in the mesh are not exactly its %zu "
-                            "boundary facets, outward:",
-                            mesh.triangles.size() / 3, bd.size() / 3));
+    if (several_labels(mesh)) {
+      // Several materials: the boundary and the interfaces.
+      const std::vector<RegionFacet> regions = region_facets(mesh, sorted_facets(mesh));
+      check_triangles(mesh, triangles_of(mesh, regions), notes, &regions);
+      r.notes = notes.finish();
+      if (!r.notes.empty())
+        r.notes.insert(r.notes.begin(),
+                       format("the %zu triangles listed in the mesh are not exactly its %zu "
+                              "boundary facets, outward, and interface facets, each a face of "
+                              "the tet of the larger material:",
+                              mesh.triangles.size() / 3, regions.size()));
+    } else {
+      check_triangles(mesh, bd, notes);
+      r.notes = notes.finish();
+      if (!r.notes.empty())
+        r.notes.insert(r.notes.begin(),
+                       format("the %zu triangles listed in the mesh are not exactly its %zu "
+                              "boundary facets, outward:",
+                              mesh.triangles.size() / 3, bd.size() / 3));
+    }
   }
   double rr_sum = 0;
   r.radius_ratio_min = r.tets ? 1.0 : 0.0;
