@@ -19,6 +19,7 @@
 #include "vtm/domain/inside.cpp"
 #include "vtm/domain/winding.cpp"
 #include "vtm/domain/repair.cpp"
+#include "vtm/domain/materials.cpp"
 // §3.2 setup: sharp features, quadrature samples, local feature size.
 #include "vtm/domain/features.cpp"
 #include "vtm/domain/quadrature.cpp"
@@ -30,6 +31,7 @@
 #include "vtm/optimise/odt.cpp"
 #include "vtm/optimise/sliver.cpp"
 #include "vtm/optimise/extract.cpp"
+#include "vtm/optimise/labels.cpp"
 #include "vtm/optimise/improve.cpp"
 #include "vtm/optimise/volume_fit.cpp"
 #include "vtm/optimise/worst_tets.cpp"
@@ -45,10 +47,12 @@ namespace vtm {
 
 const char* version() { return "0.1.0"; }
 
-void mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& TV,
-          Eigen::MatrixXi& TT, Eigen::MatrixXi* TF, const Options& options, MeshInfo* info) {
+namespace {
+
+// V, F as a Surface; `what` names them in errors.
+Surface surface_from(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::string& what) {
   if (V.cols() != 3 || F.cols() != 3)
-    throw Error(Error::Code::BadInput, "mesh: V and F must have 3 columns (got " +
+    throw Error(Error::Code::BadInput, what + ": V and F must have 3 columns (got " +
                                            std::to_string(V.cols()) + " and " +
                                            std::to_string(F.cols()) + ")");
   Surface s;
@@ -60,12 +64,16 @@ void mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& T
     for (int k = 0; k < 3; ++k) {
       const int v = F(i, k);
       if (v < 0 || v >= V.rows())
-        throw Error(Error::Code::BadInput, "mesh: F(" + std::to_string(i) + ", " +
+        throw Error(Error::Code::BadInput, what + ": F(" + std::to_string(i) + ", " +
                                                std::to_string(k) + ") = " + std::to_string(v) +
                                                " is not a row of V");
       s.triangles[3 * size_t(i) + size_t(k)] = uint32_t(v);
     }
-  const TetMesh m = mesh(s, options, info);
+  return s;
+}
+
+void matrices_from(const TetMesh& m, Eigen::MatrixXd& TV, Eigen::MatrixXi& TT,
+                   Eigen::MatrixXi* TF) {
   TV.resize(Eigen::Index(m.num_vertices()), 3);
   for (size_t i = 0; i < m.num_vertices(); ++i)
     for (int k = 0; k < 3; ++k) TV(Eigen::Index(i), k) = m.points[3 * i + size_t(k)];
@@ -77,6 +85,31 @@ void mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& T
     TF->resize(Eigen::Index(nf), 3);
     for (size_t i = 0; i < nf; ++i)
       for (int k = 0; k < 3; ++k) (*TF)(Eigen::Index(i), k) = int(m.triangles[3 * i + size_t(k)]);
+  }
+}
+
+}  // namespace
+
+void mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::MatrixXd& TV,
+          Eigen::MatrixXi& TT, Eigen::MatrixXi* TF, const Options& options, MeshInfo* info) {
+  const TetMesh m = mesh(surface_from(V, F, "mesh"), options, info);
+  matrices_from(m, TV, TT, TF);
+}
+
+void mesh(const std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXi>>& materials,
+          Eigen::MatrixXd& TV, Eigen::MatrixXi& TT, Eigen::VectorXi& TL, Eigen::MatrixXi* TF,
+          Eigen::VectorXi* TR, const Options& options, MeshInfo* info) {
+  std::vector<Surface> surfaces;
+  for (size_t i = 0; i < materials.size(); ++i)
+    surfaces.push_back(surface_from(materials[i].first, materials[i].second,
+                                    "mesh: material " + std::to_string(i + 1)));
+  const TetMesh m = mesh(surfaces, options, info);
+  matrices_from(m, TV, TT, TF);
+  TL.resize(Eigen::Index(m.num_tets()));
+  for (size_t i = 0; i < m.num_tets(); ++i) TL(Eigen::Index(i)) = m.tet_refs[i];
+  if (TR) {
+    TR->resize(Eigen::Index(m.triangle_refs.size()));
+    for (size_t i = 0; i < m.triangle_refs.size(); ++i) (*TR)(Eigen::Index(i)) = m.triangle_refs[i];
   }
 }
 

@@ -296,6 +296,7 @@ struct MeshInfo {
   // With several materials (vtm::mesh on a list of surfaces): one entry
   // per material, in label order; empty otherwise.
   std::vector<MaterialInfo> materials;
+  size_t material_relabelled = 0;  // tets relabelled so that each material is a valid sub-mesh
 };
 
 // Meshes the domain bounded by a closed surface.
@@ -385,8 +386,8 @@ TetMesh mesh(const std::vector<Surface>& materials, const Options& options = {},
 //          the boundary and interface triangles and their refs.
 void mesh(const std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXi>>& materials,
           Eigen::MatrixXd& TV, Eigen::MatrixXi& TT, Eigen::VectorXi& TL,
-          Eigen::MatrixXi* TF = nullptr, Eigen::VectorXi* TR = nullptr,
-          const Options& options = {}, MeshInfo* info = nullptr);
+          Eigen::MatrixXi* TF = nullptr, Eigen::VectorXi* TR = nullptr, const Options& options = {},
+          MeshInfo* info = nullptr);
 
 // The closed shells of a surface (its edge-connected pieces), each as a
 // surface of its own, in the order of their first triangle (`vtm mesh

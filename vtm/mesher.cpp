@@ -9,6 +9,7 @@
 #include "optimise/extract.h"
 #include "domain/features.h"
 #include "optimise/improve.h"
+#include "optimise/labels.h"
 #include "sizing/initial_sampling.h"
 #include "domain/inside.h"
 #include "domain/lfs.h"
@@ -201,6 +202,28 @@ std::vector<std::string> result_warnings(const TetMesh& mesh, const SurfaceRepor
   return out;
 }
 
+// Several materials: a warning for each whose volume is more than
+// kVolumeTolerance off its region's in the input; info.materials gets the
+// figures of the mesh.
+void material_warnings(const TetMesh& mesh, MeshInfo& info) {
+  std::vector<double> volume(info.materials.size(), 0.0);
+  const double* P = mesh.points.data();
+  for (size_t t = 0; t < mesh.num_tets(); ++t) {
+    const uint32_t* q = &mesh.tets[4 * t];
+    const size_t m = size_t(mesh.tet_refs[t] - 1);
+    if (m < volume.size())
+      volume[m] += tet_volume(P + 3 * q[0], P + 3 * q[1], P + 3 * q[2], P + 3 * q[3]);
+  }
+  for (size_t m = 0; m < volume.size(); ++m) {
+    const double want = info.materials[m].input_volume;
+    const double error = want > 0 ? (volume[m] - want) / want : 0;
+    if (std::fabs(error) > kVolumeTolerance)
+      info.warnings.push_back(format("material %d: the mesh's volume is %.1f%% %s the input's",
+                                     info.materials[m].label, 100 * std::fabs(error),
+                                     error < 0 ? "below" : "above"));
+  }
+}
+
 double median_of(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -303,6 +326,11 @@ void repaired_domain(const Surface& input, const Options& options, const std::st
 
 }  // namespace mesher_detail
 
+namespace mesher_detail {
+void finish_domain(const Options& options, MeshInfo& info, bool with_lfs, const Canceller* cancel,
+                   Domain& d);
+}  // namespace mesher_detail
+
 Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info, bool with_lfs,
                       const Canceller* cancel) {
   using namespace mesher_detail;
@@ -323,6 +351,41 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   poll(cancel);
   d.tree.build(d.surface);
   d.tree.set_winding(d.winding.get());
+  finish_domain(options, info, with_lfs, cancel, d);
+  return d;
+}
+
+Domain prepare_material_domain(const std::vector<Surface>& materials,
+                               const std::vector<Surface>& voids, const Options& options,
+                               MeshInfo& info, bool with_lfs, const Canceller* cancel) {
+  using namespace mesher_detail;
+  Domain d;
+  auto mc =
+      std::make_shared<MaterialComplex>(build_material_complex(materials, voids, options.threads));
+  d.surface = mc->surface;
+  d.report = mc->report;
+  info.repairs = d.report.repairs;
+  info.materials = mc->materials;
+  poll(cancel);
+  // Distances and projections see every triangle, interfaces included;
+  // the inside tests the outer boundary alone.
+  auto outer = std::make_shared<AabbTree>();
+  outer->build(d.surface.points.data(), d.surface.num_vertices(), d.surface.triangles.data(),
+               mc->boundary_triangles);
+  d.tree.build(d.surface);
+  d.tree.set_inside_tree(outer.get());
+  d.outer = std::move(outer);
+  d.materials = std::move(mc);
+  finish_domain(options, info, with_lfs, cancel, d);
+  return d;
+}
+
+namespace mesher_detail {
+
+// The rest of prepare_domain once d.surface, d.report and d.tree are set:
+// the features and the lfs.
+void finish_domain(const Options& options, MeshInfo& info, bool with_lfs, const Canceller* cancel,
+                   Domain& d) {
   poll(cancel);
   FeatureOptions fo;
   fo.angle_degrees = options.feature_angle;
@@ -340,7 +403,7 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   info.crowded_creases = d.features.crowded_dropped;
   info.crowded_keep_vertices = vertices_for_scale(d.report, d.features.crowded_keep_scale);
   poll(cancel);
-  if (!with_lfs) return d;
+  if (!with_lfs) return;
   LfsOptions lfs_options;
   lfs_options.feature_angle_degrees = options.feature_angle;
   lfs_options.creases = &d.features.edges;  // the creases as the mesher fits them
@@ -359,8 +422,9 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   info.lfs_min = *std::min_element(l.begin(), l.end());
   info.lfs_max = *std::max_element(l.begin(), l.end());
   info.lfs_median = median_of(l);
-  return d;
 }
+
+}  // namespace mesher_detail
 
 SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, MeshInfo& info,
                         const Canceller* cancel) {
@@ -534,8 +598,16 @@ struct Optimisation {
   std::vector<uint32_t> owners;  // each quadrature sample's nearest vertex, from stage to stage
 };
 
-// The options of the minimisation, from the user's and the edge scale.
-OdtOptions odt_options(const Options& options, double edge_scale) {
+// An interface between materials captures vertices from both sides, twice
+// as fast as a boundary does from one: its excess is moved off every
+// kInterfaceBalanceEvery iterations instead of OdtOptions' 5 (at 10K
+// vertices, bunny00 in a sphere: mean radius ratio 0.855 -> 0.866; four
+// nested spheres 0.877 -> 0.881; boxes sharing faces the same).
+constexpr int kInterfaceBalanceEvery = 2;
+
+// The options of the minimisation, from the user's and the edge scale;
+// interfaces: the domain has some (several materials).
+OdtOptions odt_options(const Options& options, double edge_scale, bool interfaces) {
   OdtOptions odt;
   odt.max_iterations = options.iterations;
   odt.tolerance = options.tolerance;
@@ -546,6 +618,7 @@ OdtOptions odt_options(const Options& options, double edge_scale) {
   odt.capture_area = options.capture_area;
   odt.over_relaxation = options.over_relaxation;
   odt.edge_scale = edge_scale;
+  if (interfaces) odt.balance_every = kInterfaceBalanceEvery;
   return odt;
 }
 
@@ -758,7 +831,9 @@ TetMesh mesh_at_count(const MeshContext& c, size_t& n, MeshInfo& info, Clock& cl
   clock.lap("sampling");
 
   // §3.5: the minimisation.
-  run.odt = odt_options(options, edge_scale);
+  const MaterialComplex* mc = c.domain.materials.get();
+  run.odt =
+      odt_options(options, edge_scale, mc && mc->boundary_triangles < mc->surface.num_triangles());
   run.odt.cancel = cancel;
   run.dt.set_interrupt([cancel] { cancel->poll(); });
   info.edge_scale = edge_scale;
@@ -783,6 +858,11 @@ TetMesh mesh_at_count(const MeshContext& c, size_t& n, MeshInfo& info, Clock& cl
   c.tracker.report("extract");
   std::vector<uint32_t> source;
   TetMesh result = extract_with_refill(c, n, run, source, info);
+  if (c.domain.materials) {  // several materials: the tets labelled
+    const LabelStats ls =
+        label_materials(result, c.domain.materials->labeler, options.threads, cancel);
+    info.material_relabelled = ls.relabelled;
+  }
   clock.lap("extract");
 
   if (options.improvement) {
@@ -793,20 +873,9 @@ TetMesh mesh_at_count(const MeshContext& c, size_t& n, MeshInfo& info, Clock& cl
   return result;
 }
 
-// vtm::mesh after the checks of its options.
-TetMesh mesh_checked(const Surface& input, const Options& options, MeshInfo* info_out,
-                     Tracker& tracker) {
-  MeshInfo info;
-  Clock clock;
-
-  // §3.1-3.2: the input boundary, validated and repaired; its sharp
-  // features and local feature size.
-  tracker.report("surface");
-  // A uniform field (K = 0) is a constant whatever the lfs: skip it.
-  const Domain domain = prepare_domain(input, options, info,
-                                       options.sizing || options.gradation > 0, tracker.cancel());
-  clock.lap("surface");
-
+// vtm::mesh from §3.3 on, on the prepared domain.
+TetMesh mesh_domain(const Domain& domain, const Options& options, MeshInfo& info, Clock& clock,
+                    Tracker& tracker, MeshInfo* info_out) {
   // §3.3: the sizing field on a grid, by fast marching from the boundary.
   tracker.report("sizing");
   const size_t budget_guess = options.edge_length > 0 ? size_t(1) << 16 : options.vertices;
@@ -848,25 +917,109 @@ TetMesh mesh_checked(const Surface& input, const Options& options, MeshInfo* inf
                                            std::to_string(wanted) + " vertices");
   info.warnings =
       result_warnings(result, domain.report, info.sites, info.edge_scale, tracker.cancel());
+  if (domain.materials) {
+    // The improvement reorders tets: the triangles in the order of the final tets.
+    result.triangles = region_triangles(result, &result.triangle_refs);
+    material_warnings(result, info);
+  }
   info.seconds = clock.seconds();
   if (info_out) *info_out = std::move(info);
   return result;
+}
+
+// vtm::mesh after the checks of its options.
+TetMesh mesh_checked(const Surface& input, const Options& options, MeshInfo* info_out,
+                     Tracker& tracker) {
+  MeshInfo info;
+  Clock clock;
+  // §3.1-3.2: the input boundary, validated and repaired; its sharp
+  // features and local feature size.
+  tracker.report("surface");
+  // A uniform field (K = 0) is a constant whatever the lfs: skip it.
+  const Domain domain = prepare_domain(input, options, info,
+                                       options.sizing || options.gradation > 0, tracker.cancel());
+  clock.lap("surface");
+  return mesh_domain(domain, options, info, clock, tracker, info_out);
+}
+
+// The same for several materials.
+TetMesh mesh_materials_checked(const std::vector<Surface>& materials,
+                               const std::vector<Surface>& voids, const Options& options,
+                               MeshInfo* info_out, Tracker& tracker) {
+  MeshInfo info;
+  Clock clock;
+  tracker.report("surface");
+  const Domain domain = prepare_material_domain(
+      materials, voids, options, info, options.sizing || options.gradation > 0, tracker.cancel());
+  clock.lap("surface");
+  return mesh_domain(domain, options, info, clock, tracker, info_out);
+}
+
+}  // namespace mesher_detail
+
+namespace mesher_detail {
+
+// Runs a mesh_*_checked, naming the phase of a cancellation.
+template <class Run>
+TetMesh run_checked(const Options& options, size_t triangles, Run&& run) {
+  check_options(options);
+  if (options.edge_length <= 0) check_budget_memory(options, triangles);
+  Tracker tracker(options);
+  try {
+    return run(tracker);
+  } catch (const Error& e) {
+    // The polls say only "cancelled": name the phase.
+    if (e.code() != Error::Code::Cancelled || std::string(e.what()) != "cancelled") throw;
+    throw Error(Error::Code::Cancelled, "cancelled during " + std::string(tracker.phase()));
+  }
 }
 
 }  // namespace mesher_detail
 
 TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   using namespace mesher_detail;
-  check_options(options);
-  if (options.edge_length <= 0) check_budget_memory(options, input.num_triangles());
-  Tracker tracker(options);
-  try {
+  return run_checked(options, input.num_triangles(), [&](Tracker& tracker) {
     return mesh_checked(input, options, info_out, tracker);
-  } catch (const Error& e) {
-    // The polls say only "cancelled": name the phase.
-    if (e.code() != Error::Code::Cancelled || std::string(e.what()) != "cancelled") throw;
-    throw Error(Error::Code::Cancelled, "cancelled during " + std::string(tracker.phase()));
+  });
+}
+
+TetMesh mesh(const std::vector<Surface>& materials, const std::vector<Surface>& voids,
+             const Options& options, MeshInfo* info_out) {
+  using namespace mesher_detail;
+  if (materials.size() == 1 && voids.empty()) {
+    // One material: the single surface's mesh, bit for bit, labelled.
+    MeshInfo info;
+    TetMesh m = mesh(materials.front(), options, &info);
+    m.tet_refs.assign(m.num_tets(), 1);
+    m.triangle_refs.assign(m.triangles.size() / 3, boundary_ref(1));
+    if (info_out) {
+      MaterialInfo mi;
+      mi.label = 1;
+      Surface checked = materials.front();
+      SurfaceCheckOptions check;
+      check.allow_self_intersections = true;  // checked already
+      try {
+        mi.input_volume = check_surface(checked, check).volume;
+      } catch (const Error&) {  // meshed by --repair: not known here
+      }
+      mi.boundary_triangles = checked.num_triangles();
+      info.materials = {mi};
+      *info_out = std::move(info);
+    }
+    return m;
   }
+  if (options.repair)
+    throw Error(Error::Code::Usage, "--repair meshes one surface: not several materials");
+  size_t triangles = 0;
+  for (const Surface& s : materials) triangles += s.num_triangles();
+  for (const Surface& s : voids) triangles += s.num_triangles();
+  return run_checked(options, triangles, [&](Tracker& tracker) {
+    return mesh_materials_checked(materials, voids, options, info_out, tracker);
+  });
+}
+
+TetMesh mesh(const std::vector<Surface>& materials, const Options& options, MeshInfo* info) {
+  return mesh(materials, {}, options, info);
 }
 
 }  // namespace vtm

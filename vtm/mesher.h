@@ -8,6 +8,7 @@
 #include "domain/aabb_tree.h"
 #include "domain/features.h"
 #include "domain/lfs.h"
+#include "domain/materials.h"
 #include "domain/repair.h"
 #include "sizing/sizing_field.h"
 #include "domain/surface_check.h"
@@ -29,6 +30,12 @@ struct Domain {
   // (report.components counted on its grid). Null / zero otherwise.
   std::shared_ptr<const WindingNumber> winding;
   RepairReport repair;
+  // With several materials (issue 16): the surface above is the complex
+  // (outer boundary first, then the interfaces), the tree holds all of it
+  // and asks `outer` (the boundary alone) for its inside tests, and
+  // `materials` labels the tets. Null otherwise.
+  std::shared_ptr<const AabbTree> outer;
+  std::shared_ptr<const MaterialComplex> materials;
 };
 
 // Validates and repairs the surface (with options.repair, a surface that
@@ -40,6 +47,13 @@ struct Domain {
 // Errors: Error(BadInput) naming the first offending element.
 Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& info,
                       bool with_lfs = true, const Canceller* cancel = nullptr);
+
+// The same for several materials (vtm.h, "Several materials"): the complex
+// of their surfaces (build_material_complex), its features and lfs.
+Domain prepare_material_domain(const std::vector<Surface>& materials,
+                               const std::vector<Surface>& voids, const Options& options,
+                               MeshInfo& info, bool with_lfs = true,
+                               const Canceller* cancel = nullptr);
 
 // The scale at which sharp features are judged (FeatureOptions::scale):
 // options.edge_length when set, else the edge length of a uniform mesh of

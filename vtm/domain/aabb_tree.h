@@ -83,6 +83,12 @@ class AabbTree {
   // build()).
   void set_winding(const WindingNumber* w) { winding_ = w; }
   const WindingNumber* winding() const { return winding_; }
+  // With several materials (issue 16) the tree holds the interfaces too,
+  // for distances and projections, while the domain is bounded by the
+  // outer boundary alone: inside(tree, p) and inside_line ask this other
+  // tree when it is set (not owned; null by default, kept by build()).
+  void set_inside_tree(const AabbTree* t) { inside_tree_ = t; }
+  const AabbTree* inside_tree() const { return inside_tree_; }
 
  private:
   // Internal node: the boxes of child 0 and child 1, and their references.
@@ -109,6 +115,7 @@ class AabbTree {
   std::vector<uint32_t> tri_id_;   // slot -> original triangle
   std::vector<uint32_t> slot_of_;  // original triangle -> slot
   const WindingNumber* winding_ = nullptr;
+  const AabbTree* inside_tree_ = nullptr;
   int32_t root_ = 0;
   double root_lo_[3] = {0, 0, 0}, root_hi_[3] = {0, 0, 0};
 };

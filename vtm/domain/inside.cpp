@@ -66,6 +66,7 @@ int side_perturbed(const double* tri, const double* q) {
 
 bool inside(const AabbTree& tree, const double p[3]) {
   if (tree.winding()) return tree.winding()->inside(p);
+  if (tree.inside_tree()) return inside(*tree.inside_tree(), p);
   if (tree.empty()) return false;
   const double* lo = tree.lo();
   const double* hi = tree.hi();
@@ -87,6 +88,7 @@ bool inside(const AabbTree& tree, const double p[3]) {
 void inside_line(const AabbTree& tree, int axis, const double p[3], const double* t, size_t n,
                  uint8_t* out) {
   if (n == 0) return;
+  if (tree.inside_tree()) return inside_line(*tree.inside_tree(), axis, p, t, n, out);
   if (tree.winding()) {  // no parity: each point on its own
     double q[3] = {p[0], p[1], p[2]};
     for (size_t i = 0; i < n; ++i) {

@@ -148,6 +148,16 @@ class WorstTetRepair {
     return it != faces_.end() && it->second == 1;
   }
 
+  // With several materials: is v in tets of two of them (on an interface)?
+  // Such a vertex is never collapsed away nor its tets peeled, so that the
+  // interfaces and every material's sub-mesh stay as they are.
+  bool mixed_vertex(uint32_t v) const {
+    if (mesh_.tet_refs.size() != dead_.size()) return false;
+    for (uint32_t t : stars_[v])
+      if (mesh_.tet_refs[t] != mesh_.tet_refs[stars_[v].front()]) return true;
+    return false;
+  }
+
   // One sweep over the bad tets in index order; true for those removed.
   size_t peel_pass() {
     size_t peeled = 0;
@@ -155,6 +165,8 @@ class WorstTetRepair {
       if (dead_[t]) continue;
       const uint32_t* q = &mesh_.tets[4 * t];
       if (!bad(q)) continue;
+      if (mixed_vertex(q[0]) || mixed_vertex(q[1]) || mixed_vertex(q[2]) || mixed_vertex(q[3]))
+        continue;
       int on_boundary[4], nb = 0;
       for (int k = 0; k < 4; ++k) nb += on_boundary[k] = is_boundary(opposite(q, k));
       bool remove = false;
@@ -433,7 +445,7 @@ class WorstTetRepair {
   }
 
   bool collapse(uint32_t a, uint32_t b) {
-    if (freedom_[a] == VertexFreedom::fixed) return false;
+    if (freedom_[a] == VertexFreedom::fixed || mixed_vertex(a)) return false;
     if (boundary_vertex(a) && !boundary_vertex(b)) return false;
     if (!link_condition(a, b)) return false;
     std::vector<uint32_t> old_tets = stars_[a], new_tets;
@@ -640,8 +652,12 @@ class WorstTetRepair {
     if (has_refs) mesh_.tet_refs = std::move(refs);
     freedom_ = std::move(freedom);
     const bool had_triangle_refs = !mesh_.triangle_refs.empty();
-    mesh_.triangles = boundary_triangles(mesh_);
-    if (had_triangle_refs) mesh_.triangle_refs.assign(mesh_.triangles.size() / 3, 0);
+    if (has_refs && had_triangle_refs) {  // materials: boundary and interfaces, with refs
+      mesh_.triangles = region_triangles(mesh_, &mesh_.triangle_refs);
+    } else {
+      mesh_.triangles = boundary_triangles(mesh_);
+      if (had_triangle_refs) mesh_.triangle_refs.assign(mesh_.triangles.size() / 3, 0);
+    }
     return nv_ - size_t(next);
   }
 
