@@ -27,6 +27,7 @@
 // §3.3 the sizing field; §3.4 the initial sampling.
 #include "vtm/sizing/sizing_field.cpp"
 #include "vtm/sizing/initial_sampling.cpp"
+#include "vtm/sizing/material_sizes.cpp"
 // §3.5 the minimisation; §3.7 the extraction; improvement; the pipeline.
 #include "vtm/optimise/odt.cpp"
 #include "vtm/optimise/sliver.cpp"

@@ -209,6 +209,16 @@ struct Options {
   // the start, a count that follows from edge_length once the sizing field
   // gives it.
   size_t max_memory_bytes = default_max_memory();
+  // Several materials (vtm::mesh on a list of surfaces): a target edge
+  // length per material, index label - 1 (0 or missing: the automatic
+  // field there), as `vtm mesh --size LABEL=H`. The budget N is for the
+  // whole mesh: the materials without a size share what the sized ones
+  // leave, and the field grades between them with the gradation K (1 when K
+  // is 0). When every material has a size, the vertex count follows from
+  // the sizes and N is ignored. Error(Usage) when the sized materials alone
+  // would need more than N vertices, with edge_length or sizing, or with
+  // more entries than materials.
+  std::vector<double> material_edge_lengths;
   // A user sizing function (relative size at a point, > 0) in place of the
   // automatic field; gradation is then ignored.
   std::function<double(const double* p)> sizing;

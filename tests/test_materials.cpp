@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <map>
 #include <set>
 #include <string>
@@ -248,6 +249,66 @@ TEST_CASE("materials that cross, overlap or touch along different triangulations
     FAIL("accepted");
   } catch (const vtm::Error& e) {
     CHECK(std::string(e.what()).rfind("material 2: ", 0) == 0);
+  }
+}
+
+// The mean length of the edges of the tets of one label (each tet's six).
+double mean_edge(const vtm::TetMesh& m, int label) {
+  double sum = 0;
+  size_t count = 0;
+  for (size_t t = 0; t < m.num_tets(); ++t) {
+    if (m.tet_refs[t] != label) continue;
+    const uint32_t* q = &m.tets[4 * t];
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) {
+        double d = 0;
+        for (int k = 0; k < 3; ++k) {
+          const double x =
+              m.points[3 * size_t(q[a]) + size_t(k)] - m.points[3 * size_t(q[b]) + size_t(k)];
+          d += x * x;
+        }
+        sum += std::sqrt(d);
+        ++count;
+      }
+  }
+  return sum / double(count);
+}
+
+TEST_CASE("material sizes: a sized material gets its edge length, the others share the budget") {
+  const std::vector<vtm::Surface> in = fixtures::two_boxes(3);
+  SUBCASE("one material sized: the budget is kept, the sized one finer") {
+    vtm::Options o = options(3000);
+    o.material_edge_lengths = {0, 0.09};
+    vtm::MeshInfo info;
+    const vtm::TetMesh m = vtm::mesh(in, o, &info);
+    check_materials(m, info, {1.0, 1.0});
+    CHECK(double(m.num_vertices()) == doctest::Approx(3000).epsilon(0.01));
+    CHECK(mean_edge(m, 2) < 0.85 * mean_edge(m, 1));
+  }
+  SUBCASE("every material sized: the count follows from the sizes, as -l's does") {
+    vtm::Options o = options(100);  // ignored
+    o.material_edge_lengths = {0.14, 0.1};
+    vtm::MeshInfo info;
+    const vtm::TetMesh m = vtm::mesh(in, o, &info);
+    check_materials(m, info, {1.0, 1.0});
+    const double want = std::sqrt(2.0) * (1 / std::pow(0.14, 3) + 1 / std::pow(0.1, 3));
+    CHECK(double(m.num_vertices()) == doctest::Approx(want).epsilon(0.03));
+    CHECK(mean_edge(m, 1) / mean_edge(m, 2) == doctest::Approx(1.4).epsilon(0.1));
+  }
+  SUBCASE("sizes that need more than the budget are refused") {
+    vtm::Options o = options(500);
+    o.material_edge_lengths = {0, 0.05};
+    try {
+      vtm::mesh(in, o);
+      FAIL("accepted");
+    } catch (const vtm::Error& e) {
+      CHECK(e.code() == vtm::Error::Code::Usage);
+      CHECK(std::string(e.what()).find("more than the budget of 500") != std::string::npos);
+    }
+    o.material_edge_lengths = {0, 0.1, 0.1};
+    CHECK_THROWS_AS(vtm::mesh(in, o), vtm::Error);
+    o.material_edge_lengths = {0.1};
+    CHECK_THROWS_AS(vtm::mesh(in[0], o), vtm::Error);  // the single-surface call
   }
 }
 

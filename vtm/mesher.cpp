@@ -11,6 +11,7 @@
 #include "optimise/improve.h"
 #include "optimise/labels.h"
 #include "sizing/initial_sampling.h"
+#include "sizing/material_sizes.h"
 #include "domain/inside.h"
 #include "domain/lfs.h"
 #include "optimise/odt.h"
@@ -879,14 +880,26 @@ TetMesh mesh_domain(const Domain& domain, const Options& options, MeshInfo& info
   // §3.3: the sizing field on a grid, by fast marching from the boundary.
   tracker.report("sizing");
   const size_t budget_guess = options.edge_length > 0 ? size_t(1) << 16 : options.vertices;
-  const SizingGrid field = build_sizing(domain, options, budget_guess, info, tracker.cancel());
+  SizingGrid field = build_sizing(domain, options, budget_guess, info, tracker.cancel());
+  // Several materials with sizes of their own: the field there, and the
+  // count when every material has one.
+  size_t sized_count = 0;
+  if (domain.materials && !options.material_edge_lengths.empty())
+    sized_count = apply_material_sizes(field, domain.materials->labeler,
+                                       options.material_edge_lengths, options.vertices,
+                                       options.gradation, options.threads, tracker.cancel());
   const SizingFunction mu =
       options.sizing ? SizingFunction(options.sizing)
                      : SizingFunction([&field](const double* p) { return field.eval(p); });
   clock.lap("sizing");
 
   const MeshContext context{options, domain, field, mu, tracker};
-  const size_t wanted = vertex_count(options, field, domain.surface.num_triangles());
+  const size_t wanted =
+      sized_count > 0 ? sized_count : vertex_count(options, field, domain.surface.num_triangles());
+  if (sized_count > 0)
+    check_count_memory(options, double(wanted), double(field.grid.num_nodes()),
+                       domain.surface.num_triangles(),
+                       format("the material sizes (%zu vertices)", wanted));
   const MeshInfo before = info;
   size_t n = wanted;
   TetMesh result = mesh_at_count(context, n, info, clock);
@@ -978,6 +991,10 @@ TetMesh run_checked(const Options& options, size_t triangles, Run&& run) {
 
 TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
   using namespace mesher_detail;
+  for (double h : options.material_edge_lengths)
+    if (h != 0)
+      throw Error(Error::Code::Usage,
+                  "material sizes are for several materials (vtm::mesh on a list of surfaces)");
   return run_checked(options, input.num_triangles(), [&](Tracker& tracker) {
     return mesh_checked(input, options, info_out, tracker);
   });
@@ -986,10 +1003,27 @@ TetMesh mesh(const Surface& input, const Options& options, MeshInfo* info_out) {
 TetMesh mesh(const std::vector<Surface>& materials, const std::vector<Surface>& voids,
              const Options& options, MeshInfo* info_out) {
   using namespace mesher_detail;
+  const std::vector<double>& sizes = options.material_edge_lengths;
+  for (size_t i = 0; i < sizes.size(); ++i)
+    if (!(sizes[i] >= 0) || !std::isfinite(sizes[i]))
+      throw Error(Error::Code::Usage,
+                  format("the size of material %zu must be a finite number > 0", i + 1));
+  const bool sized = std::any_of(sizes.begin(), sizes.end(), [](double h) { return h > 0; });
+  if (sizes.size() > materials.size())
+    throw Error(Error::Code::Usage, format("sizes for %zu materials, but %zu materials",
+                                           sizes.size(), materials.size()));
+  if (sized && (options.edge_length > 0 || options.sizing))
+    throw Error(Error::Code::Usage,
+                "material sizes go with a vertex budget, not with an edge length or a sizing "
+                "function");
   if (materials.size() == 1 && voids.empty()) {
-    // One material: the single surface's mesh, bit for bit, labelled.
+    // One material: the single surface's mesh, bit for bit, labelled; its
+    // size is the edge length.
     MeshInfo info;
-    TetMesh m = mesh(materials.front(), options, &info);
+    Options one = options;
+    one.material_edge_lengths.clear();
+    if (sized) one.edge_length = sizes[0], one.gradation = 0;  // uniform, as in a sized material
+    TetMesh m = mesh(materials.front(), one, &info);
     m.tet_refs.assign(m.num_tets(), 1);
     m.triangle_refs.assign(m.triangles.size() / 3, boundary_ref(1));
     if (info_out) {
