@@ -1,12 +1,19 @@
 // `vtm mesh SURFACE -o OUT [options]`: the variational tetrahedral mesh of
 // the domain bounded by a closed surface, with a report in the manner of
 // TetGen -V and Gmsh (counts, quality histograms, surface distance, time).
+// `vtm mesh A B ... [--void V] [--materials]`: several materials in one
+// mesh (vtm.h, "Several materials in one mesh"), one per file or, with
+// --materials, one per closed shell of one file, and the report per
+// material.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <vector>
 
+#include "../../vtm/domain/materials.h"
 #include "../../vtm/io/atomic_file.h"
 #include "../../vtm/report/quality.h"
 #include "cli.h"
@@ -18,9 +25,22 @@ namespace {
 
 const char* kMeshHelp =
     "usage: vtm mesh SURFACE -o OUT [options]\n"
+    "       vtm mesh MATERIAL1 MATERIAL2 ... [--void V ...] -o OUT [options]\n"
+    "       vtm mesh --materials SHELLS [--void V ...] -o OUT [options]\n"
     "\n"
     "Meshes the domain bounded by SURFACE (OFF, OBJ, STL, PLY: closed, manifold,\n"
     "any genus, several components, voids) with nearly regular tetrahedra.\n"
+    "\n"
+    "Several materials in one mesh: each input file is one material, labelled 1, 2,\n"
+    "3, ... in command-line order (the tet refs of the output; triangle refs are\n"
+    "the label i on the outer boundary of material i, 1000 i + j on the interface\n"
+    "between materials i < j). A surface inside another is a material embedded in\n"
+    "it; surfaces may touch where their triangles coincide, never cross. The\n"
+    "report adds the tets and volume of each material.\n"
+    "  --materials            one input file, each of its closed shells a material\n"
+    "                         (labels in the order of the shells in the file)\n"
+    "  --void V               remove the inside of the closed surface V from the\n"
+    "                         materials (repeatable)\n"
     "\n"
     "  -o, --output OUT       .mesh (Medit), .vtk, .vtu, .msh (Gmsh 4.1), .ele or .node\n"
     "                         (TetGen .node/.ele/.face)\n"
@@ -62,23 +82,24 @@ const char* kMeshHelp =
     "                         mesh a self-intersecting surface at your own risk\n"
     "  --repair               mesh an imperfect surface (holes, self-intersections,\n"
     "                         overlapping shells, non-manifold bits) as the solid where\n"
-    "                         its winding number is at least 1/2\n"
+    "                         its winding number is at least 1/2 (one input\n"
+    "                         surface only, not with several materials yet)\n"
     "  --msh22                write Gmsh MSH 2.2 instead of 4.1\n"
     "  --json FILE            also write the report as JSON ('-' for stdout)\n"
     "  -q, --quiet            no report;  -v, --verbose  more detail\n";
 
 bool is_terminal(FILE* f) { return isatty(fileno(f)) != 0; }
 
-}  // namespace
-
-int mesh_and_report(const vtm::Surface& surface, const std::string& name, const MeshRun& run) {
-  install_interrupt_handlers();
+// The library options of a run with its progress callback: always one (it
+// is how a signal stops the library), printing the progress line on a
+// terminal and the phases with -v.
+vtm::Options run_options(const MeshRun& run) {
   vtm::Options options = run.options;
   const bool progress_line = !run.quiet && is_terminal(stderr);
-  // Always a callback: it is how a signal stops the library.
+  const bool verbose = run.verbose;
   options.progress = [](const vtm::Progress&) { return !interrupted(); };
-  if (progress_line || run.verbose) {
-    options.progress = [&](const vtm::Progress& p) {
+  if (progress_line || verbose) {
+    options.progress = [progress_line, verbose](const vtm::Progress& p) {
       if (interrupted()) return false;
       if (p.poll) return true;
       if (std::strcmp(p.phase, "optimise") == 0) {
@@ -88,20 +109,84 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
         else
           std::fprintf(stderr, "  optimise: iteration %d / %d, max move %.2e\n", p.iteration,
                        p.iterations, p.max_move);
-      } else if (run.verbose) {
+      } else if (verbose) {
         std::fprintf(stderr, "%s%s...\n", progress_line ? "\r" : "", p.phase);
       }
       return true;
     };
   }
-  vtm::MeshInfo info;
-  vtm::TetMesh mesh;
-  {
-    const Cancellable scope;
-    mesh = vtm::mesh(surface, options, &info);
-  }
-  if (progress_line) std::fprintf(stderr, "\r%60s\r", "");
+  return options;
+}
 
+// Clears the progress line, if one was drawn.
+void end_progress_line(const MeshRun& run) {
+  if (!run.quiet && is_terminal(stderr)) std::fprintf(stderr, "\r%60s\r", "");
+}
+
+// The inputs of a run with materials, and their names for the report and
+// for errors: materials[i] is label i + 1.
+struct MaterialInputs {
+  std::vector<vtm::Surface> materials, voids;
+  std::vector<std::string> material_names, void_names;
+
+  // "material 1 = A.off, material 2 = B.off, void 1 = V.off".
+  std::string legend() const {
+    std::string s;
+    for (size_t i = 0; i < material_names.size(); ++i)
+      s += (s.empty() ? "material " : ", material ") + std::to_string(i + 1) + " = " +
+           material_names[i];
+    for (size_t i = 0; i < void_names.size(); ++i)
+      s += ", void " + std::to_string(i + 1) + " = " + void_names[i];
+    return s;
+  }
+};
+
+// What the report says of one material: its tets and their volume in the
+// mesh, next to its region's volume in the input.
+struct MaterialRow {
+  int label = 0;
+  size_t tets = 0;
+  double volume = 0, input_volume = 0;
+};
+
+std::vector<MaterialRow> material_rows(const vtm::TetMesh& mesh, const vtm::MeshInfo& info) {
+  // info.materials is in label order, from 1.
+  size_t labels = info.materials.size();
+  for (int label : mesh.tet_refs) labels = std::max(labels, size_t(std::max(label, 0)));
+  std::vector<MaterialRow> rows(labels);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    rows[i].label = int(i + 1);
+    if (i < info.materials.size()) rows[i].input_volume = info.materials[i].input_volume;
+  }
+  for (size_t t = 0; t < mesh.num_tets() && t < mesh.tet_refs.size(); ++t) {
+    const int label = mesh.tet_refs[t];
+    if (label < 1) continue;
+    const uint32_t* v = &mesh.tets[4 * t];
+    MaterialRow& row = rows[size_t(label) - 1];
+    ++row.tets;
+    row.volume += vtm::tet_volume(&mesh.points[3 * size_t(v[0])], &mesh.points[3 * size_t(v[1])],
+                                  &mesh.points[3 * size_t(v[2])], &mesh.points[3 * size_t(v[3])]);
+  }
+  return rows;
+}
+
+// The outer boundary of the materials (their complex's triangles with a
+// side outside or in a void), the surface the mesh's boundary is measured
+// against.
+vtm::Surface outer_boundary(const MaterialInputs& in, int threads) {
+  vtm::MaterialComplex complex = vtm::build_material_complex(in.materials, in.voids, threads);
+  vtm::Surface outer = std::move(complex.surface);
+  outer.triangles.resize(3 * complex.boundary_triangles);
+  return outer;
+}
+
+// Writes run.output, prints the warnings and the report, writes the JSON and
+// the pictures; returns the exit code (70 if the mesh is not valid). input:
+// the surface meshed, or materials (then mesh.triangles lose their
+// interfaces once written: the report is that of the outer boundary).
+int write_and_report(vtm::TetMesh& mesh, const vtm::MeshInfo& info, const vtm::Surface* input,
+                     const MaterialInputs* materials, const std::string& name, const MeshRun& run,
+                     const vtm::Options& options) {
   double t_write = 0;
   if (!run.output.empty()) {
     const double t1 = now_seconds();
@@ -115,7 +200,26 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
   for (const std::string& w : info.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (run.quiet && run.json.empty() && !run.pictures.any()) return kOk;
 
-  vtm::QualityReport report = vtm::quality_report(mesh, &surface);
+  std::vector<MaterialRow> rows;
+  vtm::Surface outer;
+  if (materials) {
+    rows = material_rows(mesh, info);
+    outer = outer_boundary(*materials, options.threads);
+    input = &outer;
+    // The boundary (refs of one label) without the interfaces (1000 i + j).
+    size_t kept = 0;
+    for (size_t f = 0; f < mesh.triangle_refs.size() && 3 * f < mesh.triangles.size(); ++f) {
+      if (mesh.triangle_refs[f] >= 1000) continue;
+      for (int k = 0; k < 3; ++k) mesh.triangles[3 * kept + k] = mesh.triangles[3 * f + k];
+      mesh.triangle_refs[kept++] = mesh.triangle_refs[f];
+    }
+    if (!mesh.triangle_refs.empty()) {
+      mesh.triangles.resize(3 * kept);
+      mesh.triangle_refs.resize(kept);
+    }
+  }
+
+  vtm::QualityReport report = vtm::quality_report(mesh, input);
   report.name = name;
   for (const auto& [phase, seconds] : info.seconds) report.add_time(phase, seconds);
   if (!run.output.empty()) report.add_time("write", t_write);
@@ -123,6 +227,15 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
     std::printf("vtm %s mesh: %s -> %s\n", vtm::version(), name.c_str(),
                 run.output.empty() ? "(not written)" : run.output.c_str());
     for (const std::string& r : info.repairs) std::printf("  input repair: %s\n", r.c_str());
+    for (const MaterialRow& row : rows) {
+      const size_t i = size_t(row.label) - 1;
+      std::printf("  material %-7d %zu tets, volume %.6g (input %.6g", row.label, row.tets,
+                  row.volume, row.input_volume);
+      if (row.input_volume > 0)
+        std::printf(", %+.2f%%", 100.0 * (row.volume - row.input_volume) / row.input_volume);
+      std::printf(")%s%s\n", i < materials->material_names.size() ? ": " : "",
+                  i < materials->material_names.size() ? materials->material_names[i].c_str() : "");
+    }
     std::printf("  features         %zu crease edges, %zu corners", info.crease_edges,
                 info.corners);
     if (info.crease_candidates > info.crease_edges)
@@ -197,6 +310,19 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
       warnings +=
           (i ? ", \"" : "\"") + info.warnings[i] + "\"";  // plain text: no quotes or backslashes
     warnings += "]";
+    if (materials) {  // per material, in label order
+      warnings += ", \"materials\": [";
+      for (size_t i = 0; i < rows.size(); ++i) {
+        char row[160];
+        std::snprintf(row, sizeof row,
+                      "%s{\"label\": %d, \"tets\": %zu, \"volume\": %.17g, "
+                      "\"input_volume\": %.17g}",
+                      i ? ", " : "", rows[i].label, rows[i].tets, rows[i].volume,
+                      rows[i].input_volume);
+        warnings += row;
+      }
+      warnings += "]";
+    }
     if (close != std::string::npos) json.insert(close, extra + warnings);
     if (run.json == "-") {
       std::fputs(json.c_str(), stdout);
@@ -214,8 +340,66 @@ int mesh_and_report(const vtm::Surface& surface, const std::string& name, const 
   return report.problems.empty() ? kOk : kSoftware;
 }
 
+// Meshes the materials and reports; a refusal of the inputs (BadInput) is
+// told with the files the labels stand for.
+int mesh_materials_and_report(const MaterialInputs& in, const std::string& name,
+                              const MeshRun& run) {
+  install_interrupt_handlers();
+  const vtm::Options options = run_options(run);
+  vtm::MeshInfo info;
+  vtm::TetMesh mesh;
+  try {
+    const Cancellable scope;
+    mesh = vtm::mesh(in.materials, in.voids, options, &info);
+  } catch (const vtm::Error& e) {
+    end_progress_line(run);
+    if (e.code() != vtm::Error::Code::BadInput) throw;
+    throw vtm::Error(e.code(), std::string(e.what()) + " (" + in.legend() + ")");
+  }
+  end_progress_line(run);
+  return write_and_report(mesh, info, nullptr, &in, name, run, options);
+}
+
+// The inputs of `vtm mesh` with materials: one file per material, or with
+// --materials the closed shells of one file; the voids.
+MaterialInputs read_material_inputs(const std::vector<std::string>& inputs, bool shells,
+                                    const std::vector<std::string>& voids) {
+  MaterialInputs in;
+  if (shells) {
+    in.materials = vtm::split_shells(vtm::read_surface(inputs[0]));
+    for (size_t i = 0; i < in.materials.size(); ++i)
+      in.material_names.push_back(inputs[0] + " shell " + std::to_string(i + 1));
+  } else {
+    for (const std::string& path : inputs) {
+      in.materials.push_back(vtm::read_surface(path));
+      in.material_names.push_back(path);
+    }
+  }
+  for (const std::string& path : voids) {
+    in.voids.push_back(vtm::read_surface(path));
+    in.void_names.push_back(path);
+  }
+  return in;
+}
+
+}  // namespace
+
+int mesh_and_report(const vtm::Surface& surface, const std::string& name, const MeshRun& run) {
+  install_interrupt_handlers();
+  const vtm::Options options = run_options(run);
+  vtm::MeshInfo info;
+  vtm::TetMesh mesh;
+  {
+    const Cancellable scope;
+    mesh = vtm::mesh(surface, options, &info);
+  }
+  end_progress_line(run);
+  return write_and_report(mesh, info, &surface, nullptr, name, run, options);
+}
+
 int run_mesh(Args& args) {
-  std::string input;
+  std::vector<std::string> inputs, voids;
+  bool shells = false;
   MeshRun run;
   while (!args.done()) {
     const std::string a = args.next();
@@ -225,6 +409,10 @@ int run_mesh(Args& args) {
       return kOk;
     } else if (a == "-o" || a == "--output") {
       run.output = args.value(a);
+    } else if (a == "--materials") {
+      shells = true;
+    } else if (a == "--void") {
+      voids.push_back(args.value(a));
     } else if (a == "-n" || a == "--vertices") {
       run.options.vertices = size_t(args.integer(a, 4, 2000000000LL));
     } else if (a == "-l" || a == "--edge-length") {
@@ -291,19 +479,32 @@ int run_mesh(Args& args) {
     } else if (parse_picture_option(a, args, run.pictures)) {
     } else if (!a.empty() && a[0] == '-' && a != "-") {
       throw UsageError{"mesh: unknown option '" + a + "'"};
-    } else if (input.empty()) {
-      input = a;
     } else {
-      throw UsageError{"mesh: more than one input surface ('" + input + "', '" + a + "')"};
+      inputs.push_back(a);
     }
   }
-  if (input.empty()) throw UsageError{"mesh: no input surface"};
+  if (inputs.empty()) throw UsageError{"mesh: no input surface"};
+  if (shells && inputs.size() > 1)
+    throw UsageError{"mesh: --materials takes one input file (its shells are the materials), not " +
+                     std::to_string(inputs.size())};
+  const bool with_materials = inputs.size() > 1 || shells || !voids.empty();
+  if (with_materials && run.options.repair)
+    throw UsageError{
+        "mesh: --repair works on one input surface, not yet with several materials"
+        " or --void"};
   if (run.output.empty() && run.json.empty() && !run.pictures.any())
     throw UsageError{"mesh: no output: give -o OUT (and/or --json FILE)"};
   check_pictures("mesh", run.pictures);
   if (!run.output.empty()) vtm::check_mesh_path(run.output);
-  const vtm::Surface surface = vtm::read_surface(input);
-  return mesh_and_report(surface, input, run);
+  if (!with_materials) {
+    const vtm::Surface surface = vtm::read_surface(inputs[0]);
+    return mesh_and_report(surface, inputs[0], run);
+  }
+  std::string name;
+  for (const std::string& path : inputs) name += (name.empty() ? "" : " + ") + path;
+  if (shells) name = "shells of " + name;
+  for (const std::string& path : voids) name += " - " + path;
+  return mesh_materials_and_report(read_material_inputs(inputs, shells, voids), name, run);
 }
 
 }  // namespace vtm_cli
