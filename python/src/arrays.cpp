@@ -104,4 +104,11 @@ py::array_t<int64_t> refs_array(const std::vector<int>& refs) {
   return a;
 }
 
+py::array_t<int32_t> labels_array(const std::vector<int>& refs, size_t m) {
+  py::array_t<int32_t> a{py::ssize_t(m)};
+  int32_t* out = a.mutable_data();
+  for (size_t i = 0; i < m; ++i) out[i] = i < refs.size() ? int32_t(refs[i]) : 0;
+  return a;
+}
+
 }  // namespace vtm_python

@@ -31,5 +31,7 @@ std::vector<int> refs_from(py::handle obj, const char* what, size_t m);
 py::array_t<double> points_array(const std::vector<double>& xyz);
 py::array_t<int64_t> indices_array(const std::vector<uint32_t>& flat, int columns);
 py::array_t<int64_t> refs_array(const std::vector<int>& refs);
+// m labels (refs) as int32, 0 where refs is empty.
+py::array_t<int32_t> labels_array(const std::vector<int>& refs, size_t m);
 
 }  // namespace vtm_python

@@ -81,10 +81,14 @@ struct Callbacks {
   void raise_kept() { raise_if_kept(error); }
 };
 
-vtm::Surface surface_from(py::handle V, py::handle F) {
+// The surface of arrays V, F; errors name them "V" and "F", after prefix
+// ("materials[1] V") if one is given.
+vtm::Surface surface_from(py::handle V, py::handle F, const std::string& prefix = "") {
+  const std::string v = prefix.empty() ? "V" : prefix + " V",
+                    f = prefix.empty() ? "F" : prefix + " F";
   vtm::Surface s;
-  s.points = points_from(V, "V");
-  s.triangles = indices_from(F, "F", 3, s.num_vertices());
+  s.points = points_from(V, v.c_str());
+  s.triangles = indices_from(F, f.c_str(), 3, s.num_vertices());
   return s;
 }
 
@@ -188,8 +192,9 @@ py::list option_docs() {
   return docs;
 }
 
-py::tuple tetrahedralize(py::handle V, py::handle F, py::dict options, bool with_info) {
-  Callbacks callbacks;
+// The options of a run, the callables (progress, sizing) taken out of the
+// dict into callbacks and wired to the library.
+vtm::Options run_options(py::dict options, Callbacks& callbacks, const char* function) {
   if (options.contains("progress")) {
     callbacks.progress = options["progress"];
     PyDict_DelItemString(options.ptr(), "progress");
@@ -201,26 +206,97 @@ py::tuple tetrahedralize(py::handle V, py::handle F, py::dict options, bool with
   for (py::handle f : {callbacks.progress, callbacks.sizing})
     if (!f.is_none() && !PyCallable_Check(f.ptr()))
       throw py::type_error("progress and sizing must be callables or None");
-  vtm::Options o = options_from(options, "tetrahedralize");
-  const vtm::Surface surface = surface_from(V, F);
+  vtm::Options o = options_from(options, function);
   o.progress = [&callbacks](const vtm::Progress& p) { return callbacks.keep_going(p); };
   if (!callbacks.sizing.is_none())
     o.sizing = [&callbacks](const double* x) { return callbacks.size_at(x); };
+  return o;
+}
 
+// Runs mesher() with the GIL released; a Python exception kept by a callback
+// is raised in place of the library's Cancelled error.
+template <class Mesher>
+vtm::TetMesh run_released(Callbacks& callbacks, Mesher mesher) {
   vtm::TetMesh m;
-  vtm::MeshInfo info;
   try {
     py::gil_scoped_release release;
-    m = vtm::mesh(surface, o, &info);
+    m = mesher();
   } catch (const vtm::Error&) {
     callbacks.raise_kept();  // the callback's exception is the cause
     throw;
   }
   callbacks.raise_kept();
+  return m;
+}
+
+py::tuple tetrahedralize(py::handle V, py::handle F, py::dict options, bool with_info) {
+  Callbacks callbacks;
+  const vtm::Options o = run_options(options, callbacks, "tetrahedralize");
+  const vtm::Surface surface = surface_from(V, F);
+  vtm::MeshInfo info;
+  const vtm::TetMesh m = run_released(callbacks, [&] { return vtm::mesh(surface, o, &info); });
   py::tuple arrays = py::make_tuple(points_array(m.points), indices_array(m.tets, 4),
                                     indices_array(m.triangles, 3));
   if (!with_info) return arrays;
   return py::make_tuple(arrays[0], arrays[1], arrays[2], info_dict(info));
+}
+
+// A list of surfaces, each a (V, F) pair as tetrahedralize takes them;
+// errors name the list and the item ("materials[1] V must be ...").
+std::vector<vtm::Surface> surfaces_from(py::handle list, const std::string& what) {
+  if (!PySequence_Check(list.ptr()) || py::isinstance<py::str>(list) ||
+      py::isinstance<py::array>(list))
+    throw py::type_error(what + " must be a list of (V, F) pairs");
+  const py::sequence items = py::reinterpret_borrow<py::sequence>(list);
+  std::vector<vtm::Surface> out;
+  for (size_t i = 0; i < items.size(); ++i) {
+    const std::string item = what + "[" + std::to_string(i) + "]";
+    const py::object pair = items[i];
+    if (!PySequence_Check(pair.ptr()) || py::isinstance<py::str>(pair) ||
+        PySequence_Size(pair.ptr()) != 2) {
+      PyErr_Clear();
+      throw py::type_error(item + " must be a (V, F) pair: V (n, 3) points, F (k, 3) triangles");
+    }
+    const py::sequence vf = py::reinterpret_borrow<py::sequence>(pair);
+    const py::object V = vf[0], F = vf[1];
+    out.push_back(surface_from(V, F, item));
+  }
+  return out;
+}
+
+py::dict material_info_dict(const vtm::MaterialInfo& m) {
+  py::dict d;
+  d["label"] = m.label;
+  d["input_volume"] = m.input_volume;
+  d["boundary_triangles"] = m.boundary_triangles;
+  d["interface_triangles"] = m.interface_triangles;
+  return d;
+}
+
+py::tuple mesh_materials(py::handle materials, py::handle voids, py::dict options, bool with_info,
+                         bool with_triangle_refs) {
+  Callbacks callbacks;
+  const vtm::Options o = run_options(options, callbacks, "mesh");
+  const std::vector<vtm::Surface> in = surfaces_from(materials, "materials");
+  const std::vector<vtm::Surface> out =
+      voids.is_none() ? std::vector<vtm::Surface>() : surfaces_from(voids, "voids");
+  if (in.empty()) throw py::value_error("materials must hold at least one (V, F) pair");
+  vtm::MeshInfo info;
+  const vtm::TetMesh m = run_released(callbacks, [&] { return vtm::mesh(in, out, o, &info); });
+  py::list result;
+  result.append(points_array(m.points));
+  result.append(indices_array(m.tets, 4));
+  result.append(indices_array(m.triangles, 3));
+  result.append(labels_array(m.tet_refs, m.num_tets()));
+  if (with_triangle_refs) result.append(labels_array(m.triangle_refs, m.triangles.size() / 3));
+  if (with_info) {
+    py::dict d = info_dict(info);
+    py::list rows;
+    for (const vtm::MaterialInfo& mi : info.materials) rows.append(material_info_dict(mi));
+    d["materials"] = rows;
+    result.append(d);
+  }
+  return py::tuple(result);
 }
 
 py::tuple read_surface(const std::string& path) {
@@ -317,6 +393,8 @@ PYBIND11_MODULE(_vtm, m) {
   m.def("option_docs", &option_docs);
   m.def("tetrahedralize", &tetrahedralize, py::arg("V"), py::arg("F"), py::arg("options"),
         py::arg("info"));
+  m.def("mesh", &mesh_materials, py::arg("materials"), py::arg("voids"), py::arg("options"),
+        py::arg("info"), py::arg("triangle_refs"));
   m.def("read_surface", &read_surface, py::arg("path"));
   m.def("write", &write_file, py::arg("path"), py::arg("points"), py::arg("tets"),
         py::arg("triangles"), py::arg("tet_refs"), py::arg("triangle_refs"), py::arg("msh22"));

@@ -14,6 +14,11 @@ Arrays are numpy arrays: points (n, 3) float64, tets (m, 4) and triangles
 face outward. Bad arrays raise ValueError; what vtm refuses (an open or
 self-intersecting surface, a bad option, an unreadable file) raises
 vtm.Error, whose .code is the exit code the vtm CLI would return.
+
+Several materials in one mesh, one closed surface each (labels 1, 2, ...)::
+
+    points, tets, triangles, labels = vtm.mesh([(V1, F1), (V2, F2)], vertices=20000)
+    vtm.write("parts.mesh", points, tets, tet_refs=labels)
 """
 
 import inspect as _inspect
@@ -26,6 +31,7 @@ __version__ = _vtm.version()
 __all__ = [
     "Error",
     "default_options",
+    "mesh",
     "mesh_file",
     "quality",
     "read",
@@ -55,12 +61,20 @@ def _options_text():
     return "\n".join(rows)
 
 
-def _with_options(function, leading):
+def _with_options(function, leading, keywords=()):
     """Gives function (leading positional parameters, then **options) the
     signature of every option as a keyword with its default, and lists the
-    options in its docstring."""
-    params = [_inspect.Parameter(n, _inspect.Parameter.POSITIONAL_OR_KEYWORD) for n in leading]
+    options in its docstring. leading: names, or (name, default) pairs;
+    keywords: (name, default) pairs of its own keyword-only parameters,
+    after info."""
+    params = []
+    for p in leading:
+        name, default = p if isinstance(p, tuple) else (p, _inspect.Parameter.empty)
+        params.append(_inspect.Parameter(name, _inspect.Parameter.POSITIONAL_OR_KEYWORD,
+                                         default=default))
     params.append(_inspect.Parameter("info", _inspect.Parameter.KEYWORD_ONLY, default=False))
+    for name, value in keywords:
+        params.append(_inspect.Parameter(name, _inspect.Parameter.KEYWORD_ONLY, default=value))
     for name, value in _vtm.default_options().items():
         params.append(_inspect.Parameter(name, _inspect.Parameter.KEYWORD_ONLY, default=value))
     function.__signature__ = _inspect.Signature(params)
@@ -99,6 +113,52 @@ def tetrahedralize(V, F, *, info=False, **options):
     return _vtm.tetrahedralize(V, F, dict(options), bool(info))
 
 
+def mesh(materials, voids=None, *, info=False, triangle_refs=False, **options):
+    """Meshes several materials in one mesh: each a closed surface, whose
+    tets get its label (1, 2, ... in the order of the list).
+
+    A point belongs to the innermost surface containing it (the one of
+    smallest enclosed volume): a surface inside another is a material
+    embedded in it, the outer material being the region between them.
+    Surfaces may touch where their triangles coincide (the same three
+    vertex positions: an interface shared by two materials), never cross.
+
+    Inputs:
+        materials  list of surfaces, each a (V, F) pair as tetrahedralize
+                   takes them: V (n, 3) real, F (k, 3) integer, closed;
+                   materials[i] is label i + 1
+        voids      list of (V, F) pairs (or None): closed surfaces whose
+                   inside is no material (removed from the mesh)
+        info       also return the figures of the run as a dict
+        triangle_refs  also return the ref of every triangle
+    Outputs:
+        points     (N, 3) float64: the mesh vertices (N is the budget
+                   `vertices` for the whole mesh, shared by the materials)
+        tets       (M, 4) int64: positively oriented tetrahedra
+        triangles  (B, 3) int64: the outer boundary and every interface
+                   triangle, each once, its normal toward the smaller label
+                   (outside and voids are 0)
+        labels     (M,) int32: the label of each tet's material, 1, 2, ...
+        triangle_refs  (B,) int32 (when triangle_refs=True): i on the outer
+                   boundary of material i, 1000 i + j on the interface
+                   between materials i < j
+        info       (when info=True) dict: tetrahedralize's, and "materials",
+                   per label: label, input_volume (its region in the input),
+                   boundary_triangles, interface_triangles (in the input)
+    Raises:
+        TypeError when materials or voids is not a list of (V, F) pairs,
+        and the errors of tetrahedralize; vtm.Error (code 65) for surfaces
+        that cross, overlap without coinciding or touch along faces
+        triangulated differently, naming both and a triangle of each.
+
+    With a list of one surface and no voids, points, tets and triangles are
+    tetrahedralize's, bit for bit, and every label is 1. vtm.write(path,
+    points, tets, triangles, tet_refs=labels, triangle_refs=refs) keeps the
+    labels (Medit refs, Gmsh physical tags, VTK "region").
+    """
+    return _vtm.mesh(materials, voids, dict(options), bool(info), bool(triangle_refs))
+
+
 def read_surface(path):
     """Reads a triangle surface (OFF, OBJ, STL ASCII or binary, PLY),
     chosen by the extension. Returns (V, F): (n, 3) float64 and (k, 3)
@@ -128,6 +188,7 @@ def mesh_file(path, *, info=False, **options):
 
 
 _with_options(tetrahedralize, ["V", "F"])
+_with_options(mesh, ["materials", ("voids", None)], [("triangle_refs", False)])
 _with_options(mesh_file, ["path"])
 
 
