@@ -50,24 +50,6 @@ std::map<int, LabelFigures> per_label(const vtm::TetMesh& m) {
   return out;
 }
 
-// The mesh with the triangles of the outer boundary only (the refs of one
-// label), which check_mesh compares with the boundary of the tets.
-vtm::TetMesh outer_boundary_only(vtm::TetMesh m) {
-  REQUIRE(m.triangle_refs.size() == m.triangles.size() / 3);
-  std::vector<uint32_t> triangles;
-  std::vector<int> refs;
-  for (size_t f = 0; f < m.triangle_refs.size(); ++f) {
-    int a = 0, b = 0;
-    vtm::ref_labels(m.triangle_refs[f], a, b);
-    if (b != 0) continue;
-    triangles.insert(triangles.end(), &m.triangles[3 * f], &m.triangles[3 * f] + 3);
-    refs.push_back(m.triangle_refs[f]);
-  }
-  m.triangles = triangles;
-  m.triangle_refs = refs;
-  return m;
-}
-
 std::set<int> triangle_refs(const vtm::TetMesh& m) {
   return std::set<int>(m.triangle_refs.begin(), m.triangle_refs.end());
 }
@@ -91,7 +73,7 @@ TEST_CASE("vtm mesh A.off B.off: two boxes sharing a face, labels in command-lin
   CHECK(r.out.find("Validity: ok") != std::string::npos);
 
   const vtm::TetMesh ab = vtm::read_mesh(dir + "/ab.mesh");
-  CHECK(vtm::check_mesh(outer_boundary_only(ab)).empty());
+  CHECK(vtm::check_mesh(ab).empty());
   const auto figures = per_label(ab);
   REQUIRE(figures.size() == 2);
   REQUIRE(figures.count(1) == 1);
@@ -165,7 +147,7 @@ TEST_CASE("vtm mesh --materials: the shells of one file are the materials, in fi
   CHECK(read_file(dir + "/r.json").find("\"materials\": [") != std::string::npos);
 
   const vtm::TetMesh m = vtm::read_mesh(dir + "/nested.mesh");
-  CHECK(vtm::check_mesh(outer_boundary_only(m)).empty());
+  CHECK(vtm::check_mesh(m).empty());
   const auto figures = per_label(m);
   REQUIRE(figures.size() == 3);
   // Label 1 the outer shell (between radii 1 and 0.75), 3 the inner ball.
@@ -196,7 +178,7 @@ TEST_CASE("vtm mesh --void removes a region from the materials") {
                          "/hole.off -n 800 -k 0 --iterations 12 -o " + dir + "/void.mesh");
   REQUIRE_MESSAGE(r.exit_code == 0, r.out);
   const vtm::TetMesh m = vtm::read_mesh(dir + "/void.mesh");
-  CHECK(vtm::check_mesh(outer_boundary_only(m)).empty());
+  CHECK(vtm::check_mesh(m).empty());
   const auto figures = per_label(m);
   REQUIRE(figures.size() == 2);
   const double ball = 4 * std::acos(-1.0) / 3 * 0.027;

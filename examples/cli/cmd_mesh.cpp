@@ -182,9 +182,9 @@ vtm::Surface outer_boundary(const MaterialInputs& in, int threads) {
 
 // Writes run.output, prints the warnings and the report, writes the JSON and
 // the pictures; returns the exit code (70 if the mesh is not valid). input:
-// the surface meshed, or materials (then mesh.triangles lose their
-// interfaces once written: the report is that of the outer boundary).
-int write_and_report(vtm::TetMesh& mesh, const vtm::MeshInfo& info, const vtm::Surface* input,
+// the surface meshed, or materials (then the surface distance is that of
+// the mesh's boundary to their outer boundary).
+int write_and_report(const vtm::TetMesh& mesh, const vtm::MeshInfo& info, const vtm::Surface* input,
                      const MaterialInputs* materials, const std::string& name, const MeshRun& run,
                      const vtm::Options& options) {
   double t_write = 0;
@@ -206,17 +206,6 @@ int write_and_report(vtm::TetMesh& mesh, const vtm::MeshInfo& info, const vtm::S
     rows = material_rows(mesh, info);
     outer = outer_boundary(*materials, options.threads);
     input = &outer;
-    // The boundary (refs of one label) without the interfaces (1000 i + j).
-    size_t kept = 0;
-    for (size_t f = 0; f < mesh.triangle_refs.size() && 3 * f < mesh.triangles.size(); ++f) {
-      if (mesh.triangle_refs[f] >= 1000) continue;
-      for (int k = 0; k < 3; ++k) mesh.triangles[3 * kept + k] = mesh.triangles[3 * f + k];
-      mesh.triangle_refs[kept++] = mesh.triangle_refs[f];
-    }
-    if (!mesh.triangle_refs.empty()) {
-      mesh.triangles.resize(3 * kept);
-      mesh.triangle_refs.resize(kept);
-    }
   }
 
   vtm::QualityReport report = vtm::quality_report(mesh, input);
