@@ -225,6 +225,11 @@ int write_and_report(const vtm::TetMesh& mesh, const vtm::MeshInfo& info, const 
       std::printf(")%s%s\n", i < materials->material_names.size() ? ": " : "",
                   i < materials->material_names.size() ? materials->material_names[i].c_str() : "");
     }
+    if (info.material_relabelled)
+      std::printf(
+          "  labels           %zu tets relabelled so that every material is a valid "
+          "sub-mesh\n",
+          info.material_relabelled);
     std::printf("  features         %zu crease edges, %zu corners", info.crease_edges,
                 info.corners);
     if (info.crease_candidates > info.crease_edges)

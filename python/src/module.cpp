@@ -294,6 +294,7 @@ py::tuple mesh_materials(py::handle materials, py::handle voids, py::dict option
     py::list rows;
     for (const vtm::MaterialInfo& mi : info.materials) rows.append(material_info_dict(mi));
     d["materials"] = rows;
+    d["material_relabelled"] = info.material_relabelled;
     result.append(d);
   }
   return py::tuple(result);

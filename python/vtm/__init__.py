@@ -144,7 +144,9 @@ def mesh(materials, voids=None, *, info=False, triangle_refs=False, **options):
                    between materials i < j
         info       (when info=True) dict: tetrahedralize's, and "materials",
                    per label: label, input_volume (its region in the input),
-                   boundary_triangles, interface_triangles (in the input)
+                   boundary_triangles, interface_triangles (in the input);
+                   "material_relabelled", the tets relabelled so that
+                   every material is a valid sub-mesh
     Raises:
         TypeError when materials or voids is not a list of (V, F) pairs,
         and the errors of tetrahedralize; vtm.Error (code 65) for surfaces
