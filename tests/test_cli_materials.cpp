@@ -240,3 +240,30 @@ TEST_CASE("vtm mesh with materials: refusals, and no output file") {
   for (const char* word : {"--materials", "--void", "MATERIAL1 MATERIAL2"})
     CHECK_MESSAGE(help.out.find(word) != std::string::npos, word);
 }
+
+TEST_CASE("vtm mesh --size LABEL=H: a target edge length per material") {
+  const std::string dir = vtm_test::temp_dir("materials_sizes");
+  const auto boxes = fixtures::two_boxes(3);
+  const std::string a = dir + "/a.off", b = dir + "/b.off";
+  write_file(a, off_text(boxes[0]));
+  write_file(b, off_text(boxes[1]));
+  // Both sized: the count follows from the sizes (-n is ignored), the
+  // second box's tets finer.
+  const auto r =
+      run_vtm("mesh " + a + " " + b + " -n 100 --iterations 12 --size 1=0.2 --size 2=0.14 -q -o " +
+              dir + "/s.mesh");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.out);
+  const auto f = per_label(vtm::read_mesh(dir + "/s.mesh"));
+  REQUIRE(f.size() == 2);
+  // Tets per unit volume go as 1 / H^3: (0.2 / 0.14)^3 = 2.9.
+  CHECK(double(f.at(2).tets) / double(f.at(1).tets) == doctest::Approx(2.9).epsilon(0.2));
+  // One file with a size: its edge length.
+  CHECK(
+      run_vtm("mesh " + a + " --size 1=0.2 --iterations 12 -q -o " + dir + "/one.mesh").exit_code ==
+      0);
+  for (const char* bad : {"--size 0=0.1", "--size 1=-2", "--size x", "--size 1=0.1 --size 3=0.1"}) {
+    CAPTURE(bad);
+    const auto e = run_vtm("mesh " + a + " " + b + " " + bad + " -q -o " + dir + "/bad.mesh");
+    CHECK(e.exit_code == 64);
+  }
+}

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -41,6 +42,9 @@ const char* kMeshHelp =
     "                         (labels in the order of the shells in the file)\n"
     "  --void V               remove the inside of the closed surface V from the\n"
     "                         materials (repeatable)\n"
+    "  --size LABEL=H         the target edge length H inside material LABEL\n"
+    "                         (repeatable); the others share what is left of -n,\n"
+    "                         and with every material sized the count follows\n"
     "\n"
     "  -o, --output OUT       .mesh (Medit), .vtk, .vtu, .msh (Gmsh 4.1), .ele or .node\n"
     "                         (TetGen .node/.ele/.face)\n"
@@ -407,6 +411,21 @@ int run_mesh(Args& args) {
       shells = true;
     } else if (a == "--void") {
       voids.push_back(args.value(a));
+    } else if (a == "--size") {
+      const std::string v = args.value(a);
+      const size_t eq = v.find('=');
+      char* end = nullptr;
+      const long label = eq == std::string::npos ? 0 : std::strtol(v.c_str(), &end, 10);
+      const double h = eq == std::string::npos ? 0 : std::strtod(v.c_str() + eq + 1, nullptr);
+      if (eq == std::string::npos || end != v.c_str() + eq || label < 1 ||
+          label > vtm::kMaxMaterials || !(h > 0) || !std::isfinite(h))
+        throw UsageError{
+            "--size wants LABEL=H, a material label >= 1 and an edge length > 0, "
+            "not '" +
+            v + "'"};
+      std::vector<double>& sizes = run.options.material_edge_lengths;
+      if (sizes.size() < size_t(label)) sizes.resize(size_t(label), 0.0);
+      sizes[size_t(label - 1)] = h;
     } else if (a == "-n" || a == "--vertices") {
       run.options.vertices = size_t(args.integer(a, 4, 2000000000LL));
     } else if (a == "-l" || a == "--edge-length") {
@@ -481,7 +500,8 @@ int run_mesh(Args& args) {
   if (shells && inputs.size() > 1)
     throw UsageError{"mesh: --materials takes one input file (its shells are the materials), not " +
                      std::to_string(inputs.size())};
-  const bool with_materials = inputs.size() > 1 || shells || !voids.empty();
+  const bool with_materials =
+      inputs.size() > 1 || shells || !voids.empty() || !run.options.material_edge_lengths.empty();
   if (with_materials && run.options.repair)
     throw UsageError{
         "mesh: --repair works on one input surface, not yet with several materials"

@@ -88,6 +88,26 @@ OptionField refinement_field() {
           }};
 }
 
+// A sequence of numbers, one per material (0: automatic).
+OptionField material_sizes_field() {
+  return {"material_edge_lengths",
+          "several materials: the target edge length inside each (a list, label order; 0: "
+          "automatic)",
+          [](const vtm::Options& o) {
+            py::list sizes;
+            for (double h : o.material_edge_lengths) sizes.append(py::float_(h));
+            return py::object(sizes);
+          },
+          [](vtm::Options& o, py::handle v) {
+            if (PyUnicode_Check(v.ptr()) || !PySequence_Check(v.ptr()))
+              throw py::type_error("material_edge_lengths must be a sequence of numbers");
+            std::vector<double> sizes;
+            for (py::handle h : py::reinterpret_borrow<py::sequence>(v))
+              sizes.push_back(real_of(h, "material_edge_lengths"));
+            o.material_edge_lengths = std::move(sizes);
+          }};
+}
+
 constexpr long long kMaxInt = INT32_MAX;
 constexpr long long kMaxCount = INT64_MAX;
 
@@ -143,6 +163,7 @@ const std::vector<OptionField>& option_fields() {
                     "refuse a vertex count whose estimated peak memory is above this (default: "
                     "80% of the machine's)",
                     &O::max_memory_bytes, 0, kMaxCount),
+      material_sizes_field(),
   };
   return fields;
 }

@@ -149,3 +149,15 @@ def test_labels_written_and_same_as_the_cli(tmp_path, vtm_cli):
         assert np.array_equal(a, b)
     vtm.write(tmp_path / "py.mesh", points, tets, triangles, tet_refs=labels, triangle_refs=refs)
     assert (tmp_path / "py.mesh").read_bytes() == out.read_bytes()
+
+
+def test_material_sizes():
+    # Both boxes sized: the count follows from the sizes; tets per volume as 1 / H^3.
+    points, tets, triangles, labels = vtm.mesh(
+        two_boxes(), vertices=100, iterations=12, material_edge_lengths=[0.2, 0.14])
+    counts = {l: int((labels == l).sum()) for l in (1, 2)}
+    assert counts[2] / counts[1] == pytest.approx((0.2 / 0.14) ** 3, rel=0.2)
+    with pytest.raises(vtm.Error):
+        vtm.mesh(two_boxes(), vertices=300, material_edge_lengths=[0, 0.02])
+    with pytest.raises(TypeError):
+        vtm.mesh(two_boxes(), material_edge_lengths="0.1")
