@@ -507,6 +507,17 @@ struct QualityReport {
   // triangles differ from the boundary of the tets.
   std::vector<std::string> notes;
 
+  // Per material (tet_refs), in label order, when tet_refs has a value
+  // other than 0; empty otherwise. Printed (a table "Materials", the JSON
+  // array "materials") only when there are two or more.
+  struct RegionQuality {
+    int label = 0;
+    size_t tets = 0;
+    double volume = 0, radius_ratio_min = 0, radius_ratio_mean = 0, dihedral_min = 0;
+    size_t slivers = 0;  // radius ratio < kSliverRadiusRatio
+  };
+  std::vector<RegionQuality> regions;
+
   // Distance between the mesh boundary and the input surface, in percent of
   // the diagonal of the input's bounding box (see quality_report).
   bool has_surface_distance = false;
@@ -518,8 +529,9 @@ struct QualityReport {
   void add_time(const std::string& phase, double seconds) { times.emplace_back(phase, seconds); }
 };
 
-// Computes the report of a mesh: counts, shape statistics, check_mesh, and,
-// when input is given (a non-empty surface), the surface distance. The
+// Computes the report of a mesh: counts, shape statistics (also per
+// material: regions), check_mesh, and, when input is given (a non-empty
+// surface), the surface distance. The
 // distance is symmetric and sampled: the 7 points (corners, edge midpoints,
 // centroid) of every boundary triangle of the mesh are measured to the input
 // and those of every input triangle to the mesh boundary; the mean is the

@@ -165,6 +165,45 @@ TEST_CASE("vtm quality: an invalid mesh exits 65 and says why") {
   CHECK(contains(r.out, "Validity: ok"));
 }
 
+TEST_CASE("vtm quality: a mesh of two materials, the figures of each") {
+  const std::string dir = vtm_test::temp_dir("cli_quality_materials");
+  vtm::TetMesh m = vtm_test::cube_mesh();
+  m.tet_refs = {1, 1, 1, 2, 2, 2};
+  m.triangles = vtm::region_triangles(m, &m.triangle_refs);
+  vtm::write_mesh(dir + "/two.mesh", m);
+  auto r = run_vtm("quality " + dir + "/two.mesh");
+  INFO(r.out);
+  CHECK(r.exit_code == 0);
+  CHECK(contains(r.out, "Validity: ok"));
+  CHECK(!contains(r.out, "Notes"));  // the interfaces are listed as they must be
+  CHECK(contains(r.out, "\nMaterials (tet refs)\n"));
+  CHECK(contains(r.out, "\n       1             3           0.5"));
+  CHECK(contains(r.out, "\n       2             3           0.5"));
+  r = run_vtm("quality " + dir + "/two.mesh --json");
+  CHECK(r.exit_code == 0);
+  CHECK(contains(r.out, "\"materials\": [{\"label\": 1, \"tets\": 3, \"volume\": 0.5"));
+  CHECK(contains(r.out, "{\"label\": 2, \"tets\": 3, \"volume\": 0.5"));
+
+  // One material: no table.
+  m.tet_refs.assign(6, 1);
+  m.triangles = vtm::boundary_triangles(m);
+  m.triangle_refs.assign(12, 1);
+  vtm::write_mesh(dir + "/one.mesh", m);
+  r = run_vtm("quality " + dir + "/one.mesh");
+  CHECK(r.exit_code == 0);
+  CHECK(!contains(r.out, "Materials"));
+  CHECK(!contains(run_vtm("quality " + dir + "/one.mesh --json").out, "materials"));
+
+  // A pinched material: invalid, the material named.
+  m.tet_refs = {2, 1, 1, 2, 1, 1};
+  m.triangles.clear();
+  m.triangle_refs.clear();
+  vtm::write_mesh(dir + "/pinched.vtu", m);
+  r = run_vtm("quality " + dir + "/pinched.vtu");
+  CHECK(r.exit_code == 65);
+  CHECK(contains(r.out, "material 2: boundary edge (0, 6) is in 4 boundary triangles"));
+}
+
 TEST_CASE("vtm quality: malformed, unreadable, usage") {
   const std::string dir = vtm_test::temp_dir("cli_quality_errors");
   vtm_test::write_file(dir + "/bad.mesh",

@@ -674,3 +674,95 @@ TEST_CASE("print_quality_report and quality_report_json") {
   REQUIRE(py2.exit_code == 0);
   CHECK(py2.out == "False True ['a note'] 0.125\n");
 }
+
+TEST_CASE("quality_report per material: figures, the table, the JSON array") {
+  vtm::TetMesh m = vtm_test::cube_mesh(0, 2);
+  // No refs, or one material: no table, no array, the outputs as before.
+  const vtm::QualityReport none = vtm::quality_report(m);
+  CHECK(none.regions.empty());
+  m.tet_refs.assign(6, 0);
+  CHECK(vtm::quality_report(m).regions.empty());
+  m.tet_refs.assign(6, 5);
+  vtm::QualityReport one = vtm::quality_report(m);
+  REQUIRE(one.regions.size() == 1);
+  CHECK(one.regions[0].label == 5);
+  CHECK(one.regions[0].tets == 6);
+  const std::string dir = vtm_test::temp_dir("quality_materials");
+  auto printed = [&](const vtm::QualityReport& r) {
+    FILE* f = std::fopen((dir + "/report.txt").c_str(), "w");
+    REQUIRE(f);
+    vtm::print_quality_report(f, r);
+    std::fclose(f);
+    return vtm_test::read_file(dir + "/report.txt");
+  };
+  const std::string text_none = printed(none);
+  CHECK(printed(vtm::quality_report(m)) == text_none);
+  CHECK(vtm::quality_report_json(vtm::quality_report(m)) == vtm::quality_report_json(none));
+  CHECK(text_none.find("Materials") == std::string::npos);
+
+  // Two materials, in label order (labels 7 then 2 in tet order).
+  m.tet_refs = {7, 7, 2, 2, 2, 7};
+  m.tets.insert(m.tets.end(), m.tets.begin(), m.tets.begin() + 4);  // an overlapping copy of tet 0
+  m.tet_refs.push_back(2);
+  const vtm::QualityReport r = vtm::quality_report(m);
+  REQUIRE(r.regions.size() == 2);
+  const auto& a = r.regions[0];
+  const auto& b = r.regions[1];
+  CHECK(a.label == 2);
+  CHECK(a.tets == 4);
+  CHECK(b.label == 7);
+  CHECK(b.tets == 3);
+  CHECK(a.volume == doctest::Approx(8.0 * 4 / 6));
+  CHECK(b.volume == doctest::Approx(8.0 * 3 / 6));
+  // The six tets are congruent: every figure is the whole cube's.
+  CHECK(a.radius_ratio_min == doctest::Approx(none.radius_ratio_min));
+  CHECK(b.radius_ratio_mean == doctest::Approx(none.radius_ratio_mean));
+  CHECK(b.dihedral_min == doctest::Approx(none.dihedral_min));
+  CHECK(a.slivers == 0);
+
+  // A sliver in material 3 only.
+  vtm::TetMesh s = vtm_test::cube_mesh();
+  s.points.insert(s.points.end(), {3, 0, 0, 4, 0, 0, 3, 1, 0, 3.5, 0.5, 0.01});
+  s.tets.insert(s.tets.end(), {8, 9, 10, 11});
+  s.tet_refs = {1, 1, 1, 1, 1, 1, 3};
+  const vtm::QualityReport sr = vtm::quality_report(s);
+  REQUIRE(sr.regions.size() == 2);
+  CHECK(sr.regions[0].slivers == 0);
+  CHECK(sr.regions[1].slivers == 1);
+  CHECK(sr.regions[1].radius_ratio_min == sr.radius_ratio_min);
+  CHECK(sr.regions[1].radius_ratio_min == sr.regions[1].radius_ratio_mean);
+  CHECK(sr.regions[0].dihedral_min > sr.regions[1].dihedral_min);
+
+  const std::string text = printed(sr);
+  INFO(text);
+  const size_t at = text.find("\nMaterials (tet refs)\n");
+  REQUIRE(at != std::string::npos);
+  std::istringstream rows(text.substr(at + 22));
+  std::string header, row1, row3;
+  std::getline(rows, header);
+  std::getline(rows, row1);
+  std::getline(rows, row3);
+  CHECK(header.find("label") != std::string::npos);
+  CHECK(header.find("slivers") != std::string::npos);
+  std::istringstream one_row(row1), three_row(row3);
+  int label1 = 0, label3 = 0;
+  size_t tets1 = 0, tets3 = 0;
+  one_row >> label1 >> tets1;
+  three_row >> label3 >> tets3;
+  CHECK(label1 == 1);
+  CHECK(tets1 == 6);
+  CHECK(label3 == 3);
+  CHECK(tets3 == 1);
+  CHECK(row1.size() == row3.size());  // aligned
+  CHECK(row3.substr(row3.size() - 2) == " 1");
+
+  vtm_test::write_file(dir + "/m.json", vtm::quality_report_json(sr));
+  const vtm_test::CommandResult py = vtm_test::run_command(
+      "/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); "
+      "print([(x[\"label\"], x[\"tets\"], x[\"slivers\"], x[\"radius_ratio\"][\"min\"] <= "
+      "x[\"radius_ratio\"][\"mean\"], x[\"dihedral_min\"] > 0, x[\"volume\"] > 0) "
+      "for x in d[\"materials\"]])' " +
+      dir + "/m.json");
+  REQUIRE(py.exit_code == 0);
+  CHECK(py.out == "[(1, 6, 0, True, True, True), (3, 1, 1, True, True, True)]\n");
+}

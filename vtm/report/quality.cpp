@@ -504,6 +504,14 @@ void json_number(std::string& out, double x) {
     out += "null";
 }
 
+// "{\"min\": min, \"mean\": mean" (the object left open).
+void json_min_mean(std::string& out, double min, double mean) {
+  out += "{\"min\": ";
+  json_number(out, min);
+  out += ", \"mean\": ";
+  json_number(out, mean);
+}
+
 template <size_t N>
 void json_histogram(std::string& out, const std::array<size_t, N>& h) {
   out += '[';
@@ -739,6 +747,11 @@ QualityReport quality_report(const TetMesh& mesh, const Surface* input,
                               mesh.triangles.size() / 3, bd.size() / 3));
     }
   }
+  // Per material: the figures, the radius ratio sums for the means.
+  std::map<int, std::pair<QualityReport::RegionQuality, double>> regions;
+  const bool by_region =
+      mesh.tet_refs.size() == r.tets &&
+      std::any_of(mesh.tet_refs.begin(), mesh.tet_refs.end(), [](int x) { return x != 0; });
   double rr_sum = 0;
   r.radius_ratio_min = r.tets ? 1.0 : 0.0;
   r.dihedral_min = r.tets ? 180.0 : 0.0;
@@ -761,8 +774,30 @@ QualityReport quality_report(const TetMesh& mesh, const Surface* input,
       ++r.dihedral_histogram[b];
     }
     if (vtm_delaunay::orient3d(p[0], p[1], p[2], p[3]) <= 0) ++r.inverted;
+    if (by_region) {
+      auto it = regions.find(mesh.tet_refs[t]);
+      if (it == regions.end()) {
+        QualityReport::RegionQuality q;
+        q.label = mesh.tet_refs[t];
+        q.radius_ratio_min = 1.0;
+        q.dihedral_min = 180.0;
+        it = regions.emplace(q.label, std::make_pair(q, 0.0)).first;
+      }
+      QualityReport::RegionQuality& q = it->second.first;
+      ++q.tets;
+      q.volume += s.volume;
+      it->second.second += s.radius_ratio;
+      q.radius_ratio_min = std::min(q.radius_ratio_min, s.radius_ratio);
+      q.dihedral_min = std::min(q.dihedral_min, s.min_dihedral);
+      if (s.radius_ratio < QualityReport::kSliverRadiusRatio) ++q.slivers;
+    }
   }
   r.radius_ratio_mean = r.tets ? rr_sum / double(r.tets) : 0.0;
+  for (auto& lq : regions) {
+    QualityReport::RegionQuality q = lq.second.first;
+    q.radius_ratio_mean = lq.second.second / double(q.tets);
+    r.regions.push_back(q);
+  }
 
   if (input && input->num_triangles() > 0 && !bd.empty()) {
     const size_t n_in = input->num_vertices();
@@ -820,6 +855,15 @@ void print_quality_report(FILE* out, const QualityReport& r) {
   std::fprintf(out, "\nDihedral angle histogram (degrees; 6 angles per tetrahedron)\n");
   print_histogram(out, r.dihedral_histogram, 10.0, true);
 
+  if (r.regions.size() > 1) {
+    std::fprintf(out, "\nMaterials (tet refs)\n");
+    std::fprintf(out, "  %6s  %12s  %12s  %9s  %9s  %12s  %8s\n", "label", "tetrahedra", "volume",
+                 "rr min", "rr mean", "dihedral min", "slivers");
+    for (const QualityReport::RegionQuality& q : r.regions)
+      std::fprintf(out, "  %6d  %12zu  %12.6g  %9.6f  %9.6f  %12.4f  %8zu\n", q.label, q.tets,
+                   q.volume, q.radius_ratio_min, q.radius_ratio_mean, q.dihedral_min, q.slivers);
+  }
+
   if (r.has_surface_distance) {
     std::fprintf(out, "\nDistance between the mesh boundary and the input surface\n");
     std::fprintf(out, "(in %% of the input's bounding-box diagonal, both directions)\n");
@@ -856,10 +900,8 @@ std::string quality_report_json(const QualityReport& r) {
   s += format("\"vertices\": %zu, \"tets\": %zu, \"boundary_triangles\": %zu, \"volume\": ",
               r.vertices, r.tets, r.boundary_triangles);
   json_number(s, r.volume);
-  s += ",\n \"radius_ratio\": {\"min\": ";
-  json_number(s, r.radius_ratio_min);
-  s += ", \"mean\": ";
-  json_number(s, r.radius_ratio_mean);
+  s += ",\n \"radius_ratio\": ";
+  json_min_mean(s, r.radius_ratio_min, r.radius_ratio_mean);
   s += ", \"histogram\": ";
   json_histogram(s, r.radius_ratio_histogram);
   s += format("},\n \"slivers\": %zu,\n \"dihedral\": {\"min\": ", r.slivers);
@@ -880,6 +922,21 @@ std::string quality_report_json(const QualityReport& r) {
     for (size_t i = 0; i < r.notes.size(); ++i) {
       if (i) s += ", ";
       json_string(s, r.notes[i]);
+    }
+    s += "]";
+  }
+  if (r.regions.size() > 1) {
+    s += ",\n \"materials\": [";
+    for (size_t i = 0; i < r.regions.size(); ++i) {
+      const QualityReport::RegionQuality& q = r.regions[i];
+      s += format("%s{\"label\": %d, \"tets\": %zu, \"volume\": ", i ? ",\n  " : "", q.label,
+                  q.tets);
+      json_number(s, q.volume);
+      s += ", \"radius_ratio\": ";
+      json_min_mean(s, q.radius_ratio_min, q.radius_ratio_mean);
+      s += "}, \"dihedral_min\": ";
+      json_number(s, q.dihedral_min);
+      s += format(", \"slivers\": %zu}", q.slivers);
     }
     s += "]";
   }

@@ -71,13 +71,16 @@ size_t connected_pieces(const TetMesh& mesh, const Canceller* cancel = nullptr);
 // QualityReport, QualityOptions and quality_report are declared in vtm.h.
 
 // The report as aligned text (title, counts, statistics, histograms as bar
-// rows "[0.70, 0.75)   1234  ####", surface distance, validity, times).
+// rows "[0.70, 0.75)   1234  ####", a table of the materials when there
+// are two or more, surface distance, validity, times).
 void print_quality_report(FILE* out, const QualityReport& report);
 
 // The report as one JSON object (ending with a newline): "vertices",
 // "tets", "boundary_triangles", "volume", "radius_ratio": {"min", "mean",
 // "histogram"}, "slivers", "dihedral": {"min", "max", "histogram"},
 // "inverted", "valid", "problems", then "notes": [...] when there are any,
+// "materials": [{"label", "tets", "volume", "radius_ratio": {"min",
+// "mean"}, "dihedral_min", "slivers"}, ...] when there are two or more,
 // "surface_distance": {"mean_percent", "max_percent"} when computed and
 // "time": {...} when any phase was added.
 // Doubles are printed with 17 significant digits.
