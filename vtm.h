@@ -408,11 +408,17 @@ std::vector<Surface> split_shells(const Surface& s);
 //   .mesh  Medit (MeshVersionFormatted 2), 1-based.
 //   .vtk   VTK legacy ASCII unstructured grid (tets only, cell type 10) and
 //   .vtu   VTK XML unstructured grid (ASCII arrays); both with the cell data
-//          radius_ratio, min_dihedral (degrees) and region (tet_refs).
+//          radius_ratio, min_dihedral (degrees) and region (tet_refs). With
+//          triangle_refs, the .vtu lists the triangles too (cells of type 5
+//          after the tets, region their refs, radius_ratio and min_dihedral
+//          those of the tet they are a facet of).
 //   .msh   Gmsh MSH 4.1 ASCII (2.2 with WriteOptions::msh22): triangles and
-//          tets, one entity per distinct ref, ref > 0 as physical tag.
+//          tets, one entity per distinct ref, ref > 0 as physical tag, named
+//          in $PhysicalNames after the ref scheme above: "material_<label>"
+//          (tets), "boundary_<i>" and "interface_<i>_<j>" (triangles).
 //   .ele   TetGen: path "out.ele" (or "out.node") writes out.node, out.ele
-//          and out.face, 1-based.
+//          (tet_refs as the region attribute) and out.face (triangle_refs as
+//          the boundary markers), 1-based.
 // Coordinates are printed as %.17g (they read back bitwise equal); the
 // triangles written are mesh.triangles (none when empty).
 // Each file is written next to its destination under a temporary name and
@@ -442,11 +448,12 @@ void write_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions
 // Reads a tetrahedral mesh written by vtm or by another mesher; the format
 // follows the extension of path (case-insensitive), all ASCII:
 //   .mesh  Medit: Vertices, Triangles, Tetrahedra (with refs)
-//   .vtk   VTK legacy unstructured grid (cells of type 10 are the tets)
+//   .vtk   VTK legacy unstructured grid: tets (10) and triangles (5), refs
+//          from the cell data as for .vtu (a SCALARS or FIELD array)
 //   .vtu   VTK XML unstructured grid, one Piece, ASCII data arrays (as vtm
 //          and meshio write them): tets (10) and triangles (5), refs from
 //          the cell data array region, ref, medit:ref or gmsh:physical
-//   .msh   Gmsh 2.2 or 4.1 (physical tags as refs)
+//   .msh   Gmsh 2.2 or 4.1 (physical tags as refs; names are not read)
 //   .ele / .node  TetGen
 // Only tetrahedra and triangles are kept; vertices keep the file's order;
 // the refs arrays are empty when every ref is 0. Nothing is validated

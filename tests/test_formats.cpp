@@ -84,7 +84,7 @@ for f in sys.argv[1:]:
         for name in ("medit:ref", "gmsh:physical", "tetgen:ref"):
             if name in m.cell_data:
                 print("R", *[int(x) for x in m.cell_data[name][i]])
-        for name in ("radius_ratio", "min_dihedral"):
+        for name in ("radius_ratio", "min_dihedral", "region"):
             if name in m.cell_data:
                 print("D", name, *[repr(float(x)) for x in m.cell_data[name][i]])
 print("DONE")
@@ -238,8 +238,9 @@ TEST_CASE("every format reads back with vtm's reader, coordinates bit for bit") 
     CHECK(vtm_test::read_file(dir + "/a.msh").rfind("$MeshFormat\n4.1 0 8\n", 0) == 0);
     CHECK(vtm_test::read_file(dir + "/b.msh").rfind("$MeshFormat\n2.2 0 8\n", 0) == 0);
     check_same_mesh(vtm::read_mesh(dir + "/a.mesh"), m, true, true);
-    check_same_mesh(vtm::read_mesh(dir + "/a.vtk"), m, false, false);
-    check_same_mesh(vtm::read_mesh(dir + "/a.vtu"), m, false, true);  // region: the tet refs
+    check_same_mesh(vtm::read_mesh(dir + "/a.vtk"), m, false, true);  // region: the tet refs
+    // With triangle refs the .vtu lists the triangles too, region their refs.
+    check_same_mesh(vtm::read_mesh(dir + "/a.vtu"), m, refs, true);
     check_same_mesh(vtm::read_mesh(dir + "/a.msh"), m, true, true);
     check_same_mesh(vtm::read_mesh(dir + "/b.msh"), m, true, true);
     check_same_mesh(vtm::read_mesh(dir + "/a.ele"), m, true, true);
@@ -249,6 +250,11 @@ TEST_CASE("every format reads back with vtm's reader, coordinates bit for bit") 
     CHECK(vtm::read_mesh(dir + "/a.vtk").tets == m.tets);
     CHECK(vtm::read_mesh(dir + "/a.vtu").tets == m.tets);
     CHECK(vtm::read_mesh(dir + "/a.vtu").tet_refs == m.tet_refs);
+    CHECK(vtm::read_mesh(dir + "/a.vtk").tet_refs == m.tet_refs);
+    if (refs) {
+      CHECK(vtm::read_mesh(dir + "/a.vtu").triangles == m.triangles);
+      CHECK(vtm::read_mesh(dir + "/a.vtu").triangle_refs == m.triangle_refs);
+    }
     const vtm::TetMesh b = vtm::read_mesh(dir + "/b.msh");
     CHECK(b.tets == m.tets);
     CHECK(b.triangles == m.triangles);
@@ -286,8 +292,10 @@ TEST_CASE(
     CHECK(r.points.size() == m.points.size());
     CHECK(coordinate_mismatches(r.points, m.points) == 0);
     const bool vtk = f.find(".vt") != std::string::npos;
+    // The .vtk has tets only, meshio reads no .face; the .vtu lists the
+    // triangles (the mesh has triangle refs).
     const bool has_triangles =
-        !vtk && f.find(".ele") == std::string::npos;  // meshio reads no .face
+        f.find(".vtk") == std::string::npos && f.find(".ele") == std::string::npos;
     std::vector<int> tet_refs, tri_refs;
     const std::vector<uint32_t> tets = r.cells("tetra", &tet_refs),
                                 tris = r.cells("triangle", &tri_refs);
@@ -297,6 +305,10 @@ TEST_CASE(
       CHECK(coordinate_mismatches(r.data("tetra", "radius_ratio"), rr) == 0);
       CHECK(coordinate_mismatches(r.data("tetra", "min_dihedral"), md) == 0);
       CHECK(element_set<4>(tets, {}) == element_set<4>(m.tets, {}));
+      const std::vector<double> region = r.data("tetra", "region");
+      CHECK(std::vector<int>(region.begin(), region.end()) == m.tet_refs);
+      tri_refs.clear();
+      for (double x : r.data("triangle", "region")) tri_refs.push_back(int(x));
     } else {
       CHECK(tet_refs.size() == m.num_tets());
       CHECK(element_set<4>(tets, tet_refs) == element_set<4>(m.tets, m.tet_refs));
@@ -549,7 +561,7 @@ TEST_CASE("malformed VTK files") {
            "v.vtk", "v.vtk:10:", "the last offset");
   bad_text(head + "CELLS 0 0\n", V, "v.vtk", "v.vtk:5:", "CELLS before POINTS");
   bad_text(pts + "LINES 3\n", V, "v.vtk", "v.vtk:10:", "unexpected \"LINES\"");
-  // Valid: VTK 5.1 offsets, a triangle (skipped) and a tet, data ignored.
+  // Valid: VTK 5.1 offsets, a triangle and a tet, data not named as refs ignored.
   const vtm::TetMesh ok = vtm::read_mesh_text(
       pts +
           "CELLS 3 7\nOFFSETS vtktypeint64\n0 3 7\nCONNECTIVITY vtktypeint64\n0 1 2\n0 1 2 "
@@ -557,7 +569,44 @@ TEST_CASE("malformed VTK files") {
           "CELL_DATA 2\nSCALARS x double\nLOOKUP_TABLE default\n1\nnot-a-number\n",
       "ok.vtk", V);
   CHECK(ok.tets == std::vector<uint32_t>{0, 1, 2, 3});
-  CHECK(ok.triangles.empty());
+  CHECK(ok.triangles == std::vector<uint32_t>{0, 1, 2});
+  CHECK(ok.tet_refs.empty());
+  CHECK(ok.triangle_refs.empty());
+}
+
+TEST_CASE("VTK legacy: refs from the cell data, SCALARS or FIELD arrays") {
+  const auto V = vtm::MeshFormat::Vtk;
+  const std::string cells =
+      "# vtk DataFile Version 3.0\ntitle\nASCII\nDATASET UNSTRUCTURED_GRID\n"
+      "POINTS 4 double\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+      "CELLS 3 11\n3 0 1 2\n1 3\n4 0 1 2 3\nCELL_TYPES 3\n5\n1\n10\n";
+  // vtm's own layout: SCALARS, the refs after other arrays.
+  vtm::TetMesh m = vtm::read_mesh_text(cells +
+                                           "CELL_DATA 3\nSCALARS radius_ratio double 1\n"
+                                           "LOOKUP_TABLE default\n0.5\n0\n0.25\n"
+                                           "VECTORS v double\n1 2 3\n4 5 6\n7 8 9\n"
+                                           "SCALARS region int\nLOOKUP_TABLE default\n1002\n9\n2\n"
+                                           "POINT_DATA 4\nSCALARS region int 1\n"
+                                           "LOOKUP_TABLE default\n5 5 5 5\n",
+                                       "s.vtk", V);
+  CHECK(m.tets == std::vector<uint32_t>{0, 1, 2, 3});
+  CHECK(m.triangles == std::vector<uint32_t>{0, 1, 2});
+  CHECK(m.tet_refs == std::vector<int>{2});
+  CHECK(m.triangle_refs == std::vector<int>{1002});
+  // meshio's layout: a FIELD of arrays (floating-point refs, with METADATA).
+  m = vtm::read_mesh_text(cells +
+                              "CELL_DATA 3\nFIELD FieldData 2\nother 2 3 double\n1 2 3 4 5 6\n"
+                              "METADATA\nINFORMATION 0\n\n"
+                              "medit:ref 1 3 double\n7.0 0 3\n",
+                          "f.vtk", V);
+  CHECK(m.tet_refs == std::vector<int>{3});
+  CHECK(m.triangle_refs == std::vector<int>{7});
+  bad_text(cells + "CELL_DATA 3\nSCALARS ref int 1\nLOOKUP_TABLE default\n1\n2.5\n3\n", V, "r.vtk",
+           "r.vtk:22:", "the ref of cell 1 is not an integer");
+  bad_text(cells + "CELL_DATA 2\n", V, "c.vtk",
+           "c.vtk:18:", "CELL_DATA for 2 cells, CELLS lists 3");
+  bad_text(cells + "CELL_DATA 3\nSCALARS region int 1\nLOOKUP_TABLE default\n1\n2\n", V, "e.vtk",
+           "e.vtk:22:", "unexpected end of file: expected the region of cell 2");
 }
 
 TEST_CASE("VTU: a valid file with a comment, a triangle, a skipped cell and refs") {

@@ -27,8 +27,9 @@ def test_write_read_round_trip(tmp_path, sphere_mesh, ext):
     vtm.write(tmp_path / ("m" + ext), points, tets, triangles, tet_refs=refs)
     p, t, tr, tet_refs, _ = vtm.read(tmp_path / ("m" + ext), triangles=True, refs=True)
     assert np.array_equal(p, points)  # bit for bit
-    if ext == ".vtk":  # the tets only; vtm does not read VTK cell data back
-        assert np.array_equal(t, tets) and len(tr) == 0 and len(tet_refs) == 0
+    if ext == ".vtk":  # the tets only, with their refs (cell data region)
+        assert np.array_equal(t, tets) and len(tr) == 0
+        assert np.array_equal(tet_refs, refs)
         return
     assert labelled_rows(t, tet_refs) == labelled_rows(tets, refs)
     assert len(tr) == len(triangles)

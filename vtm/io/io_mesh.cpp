@@ -137,9 +137,14 @@ void write_vtk(Output& f, const TetMesh& m) {
   for (size_t t = 0; t < nt; ++t) f.print("%d\n", tet_ref(m, t));
 }
 
-// VTK XML unstructured grid (.vtu), ASCII data arrays, same content as .vtk.
+// VTK XML unstructured grid (.vtu), ASCII data arrays, the content of the
+// .vtk; with triangle_refs, mesh.triangles too (cells of type 5 after the
+// tets) with their refs in region and, in radius_ratio and min_dihedral,
+// the figures of the tet they are a facet of (0 if none). Without
+// triangle_refs, the tets only.
 void write_vtu(Output& f, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets();
+  const size_t nf = m.triangle_refs.empty() ? 0 : m.triangles.size() / 3;
   f.print(
       "<?xml version=\"1.0\"?>\n"
       "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
@@ -147,7 +152,7 @@ void write_vtu(Output& f, const TetMesh& m) {
       "    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n"
       "      <Points>\n"
       "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
-      nv, nt);
+      nv, nt + nf);
   for (size_t i = 0; i < nv; ++i)
     f.print("%.17g %.17g %.17g\n", m.points[3 * i], m.points[3 * i + 1], m.points[3 * i + 2]);
   f.print(
@@ -156,15 +161,26 @@ void write_vtu(Output& f, const TetMesh& m) {
   for (size_t t = 0; t < nt; ++t)
     f.print("%u %u %u %u\n", m.tets[4 * t], m.tets[4 * t + 1], m.tets[4 * t + 2],
             m.tets[4 * t + 3]);
+  for (size_t i = 0; i < nf; ++i)
+    f.print("%u %u %u\n", m.triangles[3 * i], m.triangles[3 * i + 1], m.triangles[3 * i + 2]);
   f.print(
       "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
       "format=\"ascii\">\n");
   for (size_t t = 0; t < nt; ++t) f.print("%zu\n", 4 * (t + 1));
+  for (size_t i = 0; i < nf; ++i) f.print("%zu\n", 4 * nt + 3 * (i + 1));
   f.print(
       "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
   for (size_t t = 0; t < nt; ++t) f.print("10\n");
+  for (size_t i = 0; i < nf; ++i) f.print("5\n");
   f.print("        </DataArray>\n      </Cells>\n      <CellData Scalars=\"radius_ratio\">\n");
-  const CellQuality q = cell_quality(m);
+  CellQuality q = cell_quality(m);
+  if (nf > 0) {
+    const std::vector<uint32_t> owner = triangle_tets(m);
+    for (size_t i = 0; i < nf; ++i) {
+      q.radius_ratio.push_back(owner[i] == kNoTet ? 0.0 : q.radius_ratio[owner[i]]);
+      q.min_dihedral.push_back(owner[i] == kNoTet ? 0.0 : q.min_dihedral[owner[i]]);
+    }
+  }
   f.print("        <DataArray type=\"Float64\" Name=\"radius_ratio\" format=\"ascii\">\n");
   for (double x : q.radius_ratio) f.print("%.17g\n", x);
   f.print(
@@ -175,6 +191,7 @@ void write_vtu(Output& f, const TetMesh& m) {
       "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"region\" "
       "format=\"ascii\">\n");
   for (size_t t = 0; t < nt; ++t) f.print("%d\n", tet_ref(m, t));
+  for (size_t i = 0; i < nf; ++i) f.print("%d\n", m.triangle_refs[i]);
   f.print(
       "        </DataArray>\n      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
 }
@@ -227,11 +244,35 @@ Entities make_entities(const TetMesh& m, const std::vector<uint32_t>& elements, 
   return e;
 }
 
+// $PhysicalNames (MSH 4.1 and 2.2), when a ref is > 0: a name per physical
+// tag, after the ref scheme of vtm.h ("Several materials in one mesh"):
+// "boundary_<i>" (a triangle ref i < 1000), "interface_<i>_<j>" (a triangle
+// ref 1000 i + j), "material_<label>" (a tet ref).
+void write_physical_names(Output& f, const Entities& surf, const Entities& vol) {
+  size_t n = 0;
+  for (int r : surf.refs) n += r > 0;
+  for (int r : vol.refs) n += r > 0;
+  if (n == 0) return;
+  f.print("$PhysicalNames\n%zu\n", n);
+  for (int r : surf.refs) {
+    if (r <= 0) continue;
+    int i = 0, j = 0;
+    ref_labels(r, i, j);
+    if (r < 1000)
+      f.print("2 %d \"boundary_%d\"\n", r, i);
+    else
+      f.print("2 %d \"interface_%d_%d\"\n", r, i, j);
+  }
+  for (int r : vol.refs)
+    if (r > 0) f.print("3 %d \"material_%d\"\n", r, r);
+  f.print("$EndPhysicalNames\n");
+}
+
 // Gmsh MSH 4.1 ASCII. Entities: a surface per distinct triangle ref, a
 // volume per distinct tet ref (at least one); a ref > 0 becomes the
 // entity's physical tag, refs <= 0 get none. All nodes are in one block on
 // volume 1, tags 1..n; elements are numbered 1.. in the order triangles
-// (type 2), then tets (type 4).
+// (type 2), then tets (type 4). $PhysicalNames names the physical tags.
 void write_msh41(Output& f, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets(), nf = m.triangles.size() / 3;
   const Entities surf = make_entities(
@@ -239,6 +280,7 @@ void write_msh41(Output& f, const TetMesh& m) {
   const Entities vol = make_entities(
       m, m.tets, 4, [&](size_t i) { return tet_ref(m, i); }, true);
   f.print("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
+  write_physical_names(f, surf, vol);
   f.print("$Entities\n0 0 %zu %zu\n", surf.refs.size(), vol.refs.size());
   auto entity = [&](const Entities& e, size_t k) {
     f.print("%zu %.17g %.17g %.17g %.17g %.17g %.17g", k + 1, e.box[6 * k], e.box[6 * k + 1],
@@ -305,14 +347,16 @@ void write_msh41(Output& f, const TetMesh& m) {
 
 // Gmsh MSH 2.2 ASCII: nodes 1..n, elements 1.. (triangles, then tets) with
 // two tags: the physical tag (the ref; 0 means none) and the elementary
-// entity (numbered per distinct ref, as in 4.1).
+// entity (numbered per distinct ref, as in 4.1); $PhysicalNames as in 4.1.
 void write_msh22(Output& f, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets(), nf = m.triangles.size() / 3;
   const Entities surf = make_entities(
       m, m.triangles, 3, [&](size_t i) { return tri_ref(m, i); }, false);
   const Entities vol = make_entities(
       m, m.tets, 4, [&](size_t i) { return tet_ref(m, i); }, true);
-  f.print("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n%zu\n", nv);
+  f.print("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n");
+  write_physical_names(f, surf, vol);
+  f.print("$Nodes\n%zu\n", nv);
   for (size_t i = 0; i < nv; ++i)
     f.print("%zu %.17g %.17g %.17g\n", i + 1, m.points[3 * i], m.points[3 * i + 1],
             m.points[3 * i + 2]);

@@ -368,8 +368,11 @@ void read_vtk_cell_list(Lexer& lx, const Token& k, uint64_t a, uint64_t b, size_
                         std::to_string(used) + " numbers)");
 }
 
-// After CELL_TYPES: the types of the cells; those of type 10 are the tets.
-void read_vtk_cell_types(Lexer& lx, const VtkCells& cells, TetMesh& m) {
+// After CELL_TYPES: the types of the cells; those of type 10 are the tets,
+// those of type 5 the triangles. kept receives, per tet and then per
+// triangle, the cell it is.
+void read_vtk_cell_types(Lexer& lx, const VtkCells& cells, TetMesh& m,
+                         std::vector<uint64_t>& tet_cells, std::vector<uint64_t>& tri_cells) {
   const Token nt = lx.next("the number of cell types");
   const uint64_t n = to_count(lx, nt, "number of cell types", 2);
   if (n != cells.count())
@@ -379,12 +382,87 @@ void read_vtk_cell_types(Lexer& lx, const VtkCells& cells, TetMesh& m) {
     const What type_what("type", "cell", i);
     const Token c = next_of(lx, type_what);
     const int64_t type = to_int(lx, c, type_what);
-    if (type != 10) continue;  // not a tetrahedron: skipped
-    const uint64_t np = cells.offsets[i + 1] - cells.offsets[i];
-    if (np != 4)
-      lx.fail(c.line, "cell " + std::to_string(i) + " is a tetrahedron (type 10) with " +
+    if (type != 10 && type != 5) continue;  // not a tetrahedron or a triangle: skipped
+    const uint64_t np = cells.offsets[i + 1] - cells.offsets[i], want = type == 10 ? 4 : 3;
+    if (np != want)
+      lx.fail(c.line, "cell " + std::to_string(i) + " is a " +
+                          (type == 10 ? "tetrahedron (type 10)" : "triangle (type 5)") + " with " +
                           std::to_string(np) + " points");
-    for (uint64_t j = 0; j < 4; ++j) m.tets.push_back(cells.connectivity[cells.offsets[i] + j]);
+    std::vector<uint32_t>& out = type == 10 ? m.tets : m.triangles;
+    for (uint64_t j = 0; j < want; ++j) out.push_back(cells.connectivity[cells.offsets[i] + j]);
+    (type == 10 ? tet_cells : tri_cells).push_back(i);
+  }
+}
+
+// The names of the cell data arrays read as refs (.vtk and .vtu).
+bool is_ref_name(std::string_view n) {
+  return n == "region" || n == "ref" || n == "medit:ref" || n == "gmsh:physical";
+}
+
+// Reads (into refs, unless already read) or skips the values of a cell
+// data array: count tuples of comps components. It gives the refs when it
+// is the first of one component and n (the cells') tuples named as refs.
+void read_vtk_cell_array(Lexer& lx, std::string_view name, uint64_t comps, uint64_t count,
+                         uint64_t n, std::vector<int>& refs, bool& have_refs) {
+  const bool take = !have_refs && comps == 1 && count == n && is_ref_name(name);
+  // Small arrays are left to the parse, which names the place the file ends.
+  if (comps && count > 1024 && count > lx.remaining() / (2 * comps))
+    lx.fail(lx.line(),
+            "the cell data array " + quoted(name) + " does not fit in the rest of the file");
+  if (take) refs.reserve(n);
+  for (uint64_t i = 0; i < comps * count; ++i) {
+    const What what(name, "cell", i);
+    const Token t = next_of(lx, what);
+    if (take) refs.push_back(to_integral_ref(lx, t, what));
+  }
+  have_refs = have_refs || take;
+}
+
+// After "CELL_DATA n": the arrays up to POINT_DATA or the end. The first
+// one named region, ref, medit:ref or gmsh:physical (SCALARS with one
+// component, or a FIELD array) gives the refs of the cells; the others are
+// skipped (SCALARS and FIELD arrays by their sizes, other attributes up to
+// the next keyword).
+void read_vtk_cell_data(Lexer& lx, uint64_t n, std::vector<int>& refs, bool& have_refs) {
+  for (;;) {
+    const Token k = lx.peek();
+    if (k.text.empty() || iequals(k.text, "POINT_DATA") || iequals(k.text, "CELL_DATA")) return;
+    lx.next("");
+    if (iequals(k.text, "SCALARS")) {
+      const Token name = lx.next("the array name");
+      lx.next("the array type");
+      uint64_t comps = 1;
+      if (!iequals(lx.peek().text, "LOOKUP_TABLE")) {
+        const Token c = lx.peek();
+        if (!c.text.empty() && c.text[0] >= '0' && c.text[0] <= '9') {
+          lx.next("");
+          comps = to_count(lx, c, "number of components", 1, 4);
+        }
+      }
+      if (iequals(lx.peek().text, "LOOKUP_TABLE")) {
+        lx.next("");
+        lx.next("the lookup table name");
+      }
+      read_vtk_cell_array(lx, name.text, comps, n, n, refs, have_refs);
+    } else if (iequals(k.text, "FIELD")) {
+      lx.next("the field name");
+      const uint64_t arrays = next_count(lx, "number of arrays", 8);
+      for (uint64_t a = 0; a < arrays; ++a) {
+        const Token name = lx.next("an array name");
+        const uint64_t comps = next_count(lx, "number of components", 2);
+        const uint64_t tuples =
+            next_count(lx, "number of tuples", 2, std::numeric_limits<uint64_t>::max());
+        lx.next("the array type");
+        read_vtk_cell_array(lx, name.text, comps, tuples, n, refs, have_refs);
+        if (iequals(lx.peek().text, "METADATA")) {
+          lx.next("");
+          skip_vtk_metadata(lx);
+        }
+      }
+    } else if (iequals(k.text, "METADATA")) {
+      skip_vtk_metadata(lx);
+    }
+    // Any other token (the values of VECTORS, NORMALS, ...): skipped.
   }
 }
 
@@ -392,12 +470,24 @@ TetMesh read_vtk(const std::string& text, const std::string& name) {
   Lexer lx(text, name, '\0');
   TetMesh m;
   read_vtk_header(lx);
-  bool points = false, have_cells = false, types = false;
+  bool points = false, have_cells = false, types = false, have_refs = false;
   VtkCells cells;
+  std::vector<uint64_t> tet_cells, tri_cells;
+  std::vector<int> refs;
   for (;;) {
     if (!lx.skip_space()) break;
     const Token k = lx.next("a keyword");
-    if (iequals(k.text, "CELL_DATA") || iequals(k.text, "POINT_DATA")) break;  // data: ignored
+    if (iequals(k.text, "POINT_DATA")) break;  // point data: ignored
+    if (iequals(k.text, "CELL_DATA")) {
+      const Token c = lx.next("the number of cells");
+      const uint64_t n =
+          to_count(lx, c, "number of cells", 2, std::numeric_limits<uint64_t>::max());
+      if (types && n != cells.count())
+        lx.fail(c.line, "CELL_DATA for " + std::to_string(n) + " cells, CELLS lists " +
+                            std::to_string(cells.count()));
+      read_vtk_cell_data(lx, n, refs, have_refs);
+      continue;
+    }
     if (iequals(k.text, "FIELD")) {
       skip_vtk_field(lx, k);
     } else if (iequals(k.text, "METADATA")) {
@@ -425,7 +515,7 @@ TetMesh read_vtk(const std::string& text, const std::string& name) {
       if (!have_cells) lx.fail(k.line, "CELL_TYPES before CELLS");
       if (types) lx.fail(k.line, "a second CELL_TYPES section");
       types = true;
-      read_vtk_cell_types(lx, cells, m);
+      read_vtk_cell_types(lx, cells, m, tet_cells, tri_cells);
     } else {
       lx.fail(k.line,
               "unexpected " + quoted(k.text) + " (expected POINTS, CELLS, CELL_TYPES or data)");
@@ -433,6 +523,11 @@ TetMesh read_vtk(const std::string& text, const std::string& name) {
   }
   if (!points) lx.fail_eof("POINTS");
   if (have_cells && !types) lx.fail_eof("CELL_TYPES");
+  if (have_refs && types && refs.size() == cells.count()) {
+    for (uint64_t c : tet_cells) m.tet_refs.push_back(refs[c]);
+    for (uint64_t c : tri_cells) m.triangle_refs.push_back(refs[c]);
+  }
+  finish(m);
   return m;
 }
 

@@ -170,10 +170,6 @@ struct VtuArrays {
   std::vector<int> refs;
 };
 
-bool is_ref_name(std::string_view n) {
-  return n == "region" || n == "ref" || n == "medit:ref" || n == "gmsh:physical";
-}
-
 // A Piece attribute: a count, at most max.
 uint64_t piece_count(TagScanner& in, const Tag& piece, const char* key, uint64_t max) {
   const std::string_view v = piece.get(key);
@@ -237,7 +233,7 @@ void read_array(TagScanner& in, const Tag& array, Section s, VtuArrays& a) {
                                     : "negative type of cell " + std::to_string(i));
       out.push_back(uint64_t(v));
     });
-  } else if (s == Section::CellData && is_ref_name(name) && !a.have_refs) {
+  } else if (s == Section::CellData && io_read_mesh_detail::is_ref_name(name) && !a.have_refs) {
     a.have_refs = true;
     a.refs_line = array.line;
     each([&](const Token& t, uint64_t i) {

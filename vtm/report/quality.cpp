@@ -625,6 +625,28 @@ std::vector<uint32_t> region_triangles(const TetMesh& mesh, std::vector<int>* re
   return triangles_of(mesh, r);
 }
 
+std::vector<uint32_t> triangle_tets(const TetMesh& mesh) {
+  using namespace quality_detail;
+  const std::vector<FacetKey> f = sorted_facets(mesh);
+  const size_t nf = mesh.triangles.size() / 3;
+  std::vector<uint32_t> tets(nf, kNoTet);
+  for (size_t i = 0; i < nf; ++i) {
+    FacetKey key{};
+    for (int c = 0; c < 3; ++c) key.v[c] = mesh.triangles[3 * i + size_t(c)];
+    key.odd = sort3(key.v);
+    key.tet = 0;
+    auto it = std::lower_bound(f.begin(), f.end(), key, facet_less);
+    for (; it != f.end() && same_facet(*it, key); ++it) {
+      if (tets[i] == kNoTet) tets[i] = it->tet;
+      if (it->odd == key.odd) {  // the same orientation as the tet's outward facet
+        tets[i] = it->tet;
+        break;
+      }
+    }
+  }
+  return tets;
+}
+
 namespace quality_detail {
 
 // check_mesh, with or without the comparison of mesh.triangles to the

@@ -61,6 +61,12 @@ std::vector<uint32_t> boundary_triangles(const TetMesh& mesh);
 // two tets are left out. Requires valid vertex indices (see check_mesh).
 std::vector<uint32_t> region_triangles(const TetMesh& mesh, std::vector<int>* refs = nullptr);
 
+// For each triangle of mesh.triangles, the tet it is a facet of: the one it
+// is oriented outward of when there is one, else any; kNoTet for a triangle
+// that is no tet's facet. Requires valid vertex indices (see check_mesh).
+constexpr uint32_t kNoTet = 0xffffffffu;
+std::vector<uint32_t> triangle_tets(const TetMesh& mesh);
+
 // check_mesh (the validity of a mesh) is declared in vtm.h.
 
 // The connected pieces of a mesh: tets are connected when they share a
