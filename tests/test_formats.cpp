@@ -32,109 +32,17 @@
 
 #include "tests/cli_run.h"
 #include "tests/mesh_fixtures.h"
+#include "tests/meshio_read.h"
 #include "vtm.h"
 #include "vtm/io/io_read_mesh.h"
 #include "vtm/report/quality.h"
 
 using vtm_test::coordinate_mismatches;
 using vtm_test::element_set;
+using vtm_test::meshio_read;
+using vtm_test::MeshioMesh;
 
 namespace {
-
-// What meshio read from one file.
-struct MeshioBlock {
-  std::string type;
-  std::vector<uint32_t> cells;  // flat, 0-based
-  std::vector<int> refs;        // medit:ref / gmsh:physical / tetgen:ref, if any
-  std::map<std::string, std::vector<double>> data;
-};
-struct MeshioMesh {
-  std::vector<double> points;
-  std::vector<MeshioBlock> blocks;
-  // All blocks of one type, concatenated.
-  std::vector<uint32_t> cells(const std::string& type, std::vector<int>* refs = nullptr) const {
-    std::vector<uint32_t> c;
-    for (const MeshioBlock& b : blocks)
-      if (b.type == type) {
-        c.insert(c.end(), b.cells.begin(), b.cells.end());
-        if (refs) refs->insert(refs->end(), b.refs.begin(), b.refs.end());
-      }
-    return c;
-  }
-  std::vector<double> data(const std::string& type, const std::string& name) const {
-    std::vector<double> d;
-    for (const MeshioBlock& b : blocks)
-      if (b.type == type && b.data.count(name))
-        d.insert(d.end(), b.data.at(name).begin(), b.data.at(name).end());
-    return d;
-  }
-};
-
-const char* kMeshioScript = R"PY(
-import sys, meshio
-for f in sys.argv[1:]:
-    m = meshio.read(f)
-    print("FILE", f)
-    for p in m.points:
-        print("P", repr(float(p[0])), repr(float(p[1])), repr(float(p[2])))
-    for i, b in enumerate(m.cells):
-        print("CELLS", b.type, len(b.data))
-        for c in b.data:
-            print("C", *[int(x) for x in c])
-        for name in ("medit:ref", "gmsh:physical", "tetgen:ref"):
-            if name in m.cell_data:
-                print("R", *[int(x) for x in m.cell_data[name][i]])
-        for name in ("radius_ratio", "min_dihedral", "region"):
-            if name in m.cell_data:
-                print("D", name, *[repr(float(x)) for x in m.cell_data[name][i]])
-print("DONE")
-)PY";
-
-// Reads the files with meshio; fails the test when python or meshio fails.
-std::map<std::string, MeshioMesh> meshio_read(const std::vector<std::string>& files,
-                                              const std::string& dir) {
-  const std::string script = dir + "/read.py";
-  vtm_test::write_file(script, kMeshioScript);
-  std::string cmd = "/usr/bin/python3 " + script;
-  for (const std::string& f : files) cmd += " '" + f + "'";
-  const vtm_test::CommandResult r = vtm_test::run_command(cmd + " 2>" + dir + "/meshio.err");
-  INFO("meshio stderr: " << vtm_test::read_file(dir + "/meshio.err"));
-  REQUIRE(r.exit_code == 0);
-  REQUIRE(r.out.find("DONE") != std::string::npos);
-  std::map<std::string, MeshioMesh> out;
-  std::istringstream in(r.out);
-  std::string line;
-  MeshioMesh* m = nullptr;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string tag;
-    ls >> tag;
-    if (tag == "FILE") {
-      std::string f;
-      ls >> f;
-      m = &out[f];
-    } else if (tag == "P") {
-      std::string x[3];
-      ls >> x[0] >> x[1] >> x[2];
-      // strtod is exact (correctly rounded) for repr's shortest round-trip text.
-      for (const std::string& s : x) m->points.push_back(std::strtod(s.c_str(), nullptr));
-    } else if (tag == "CELLS") {
-      m->blocks.emplace_back();
-      ls >> m->blocks.back().type;
-    } else if (tag == "C") {
-      long long v;
-      while (ls >> v) m->blocks.back().cells.push_back(uint32_t(v));
-    } else if (tag == "R") {
-      long long v;
-      while (ls >> v) m->blocks.back().refs.push_back(int(v));
-    } else if (tag == "D") {
-      std::string name, x;
-      ls >> name;
-      while (ls >> x) m->blocks.back().data[name].push_back(std::strtod(x.c_str(), nullptr));
-    }
-  }
-  return out;
-}
 
 // Gmsh MSH 2.2 binary, as gmsh writes it: nodes by tag, triangles and tets
 // with their physical tag (tags turned into 0-based indices by tag order).
