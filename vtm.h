@@ -409,6 +409,7 @@ std::vector<Surface> split_shells(const Surface& s);
 //   .vtk   VTK legacy ASCII unstructured grid (tets only, cell type 10) and
 //   .vtu   VTK XML unstructured grid (ASCII arrays); both with the cell data
 //          radius_ratio, min_dihedral (degrees) and region (tet_refs). With
+//          several materials (tet_refs of two values or more) and
 //          triangle_refs, the .vtu lists the triangles too (cells of type 5
 //          after the tets, region their refs, radius_ratio and min_dihedral
 //          those of the tet they are a facet of).

@@ -137,14 +137,22 @@ void write_vtk(Output& f, const TetMesh& m) {
   for (size_t t = 0; t < nt; ++t) f.print("%d\n", tet_ref(m, t));
 }
 
+// Several materials: tet refs of two values or more.
+bool has_materials(const TetMesh& m) {
+  for (int r : m.tet_refs)
+    if (r != m.tet_refs.front()) return true;
+  return false;
+}
+
 // VTK XML unstructured grid (.vtu), ASCII data arrays, the content of the
-// .vtk; with triangle_refs, mesh.triangles too (cells of type 5 after the
-// tets) with their refs in region and, in radius_ratio and min_dihedral,
-// the figures of the tet they are a facet of (0 if none). Without
-// triangle_refs, the tets only.
+// .vtk; with several materials and triangle_refs, mesh.triangles too
+// (cells of type 5 after the tets: the boundary and the interfaces) with
+// their refs in region and, in radius_ratio and min_dihedral, the figures
+// of the tet they are a facet of (0 if none). Otherwise the tets only, as
+// a mesh of one region always was.
 void write_vtu(Output& f, const TetMesh& m) {
   const size_t nv = m.num_vertices(), nt = m.num_tets();
-  const size_t nf = m.triangle_refs.empty() ? 0 : m.triangles.size() / 3;
+  const size_t nf = m.triangle_refs.empty() || !has_materials(m) ? 0 : m.triangles.size() / 3;
   f.print(
       "<?xml version=\"1.0\"?>\n"
       "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"

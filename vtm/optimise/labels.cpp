@@ -15,7 +15,7 @@ namespace vtm {
 
 namespace labels_detail {
 
-constexpr uint32_t kNoTet = 0xffffffffu;
+constexpr uint32_t kNoNeighbour = 0xffffffffu;
 constexpr int kRounds = 8;
 
 // The tets, their face neighbours and the tets of every vertex.
@@ -36,7 +36,7 @@ struct TetGraph {
         faces[4 * t + size_t(k)] = {f, uint32_t(4 * t + size_t(k))};
       }
     std::sort(faces.begin(), faces.end());
-    neighbour.assign(4 * nt, kNoTet);
+    neighbour.assign(4 * nt, kNoNeighbour);
     for (size_t i = 0; i + 1 < faces.size(); ++i)
       if (faces[i].first == faces[i + 1].first) {
         neighbour[faces[i].second] = faces[i + 1].second / 4;
@@ -57,7 +57,7 @@ struct TetGraph {
   }
 };
 
-// The tets around an element (an edge ab, or a vertex a when b == kNoTet)
+// The tets around an element (an edge ab, or a vertex a when b == kNoNeighbour)
 // in groups: face-connected through faces that contain the element, tets
 // of the same label "is m" together.
 struct Groups {
@@ -70,7 +70,7 @@ Groups groups_around(const TetGraph& g, const std::vector<int>& label, uint32_t 
                      int m) {
   Groups out;
   for (uint32_t i = g.star_first[a]; i < g.star_first[a + 1]; ++i)
-    if (b == kNoTet || g.has(g.star[i], b)) out.tets.push_back(g.star[i]);
+    if (b == kNoNeighbour || g.has(g.star[i], b)) out.tets.push_back(g.star[i]);
   std::vector<uint32_t> root(out.tets.size());
   std::iota(root.begin(), root.end(), 0u);
   auto find = [&](uint32_t x) {
@@ -84,7 +84,7 @@ Groups groups_around(const TetGraph& g, const std::vector<int>& label, uint32_t 
       // The face opposite corner k contains the element?
       if (q[k] == a || q[k] == b) continue;
       const uint32_t u = g.neighbour[4 * size_t(t) + size_t(k)];
-      if (u == kNoTet || (label[u] == m) != (label[t] == m)) continue;
+      if (u == kNoNeighbour || (label[u] == m) != (label[t] == m)) continue;
       const size_t j = size_t(std::find(out.tets.begin(), out.tets.end(), u) - out.tets.begin());
       if (j == out.tets.size()) continue;
       const uint32_t x = find(uint32_t(i)), y = find(uint32_t(j));
@@ -92,10 +92,10 @@ Groups groups_around(const TetGraph& g, const std::vector<int>& label, uint32_t 
     }
   }
   out.group.resize(out.tets.size());
-  std::vector<uint32_t> id(out.tets.size(), kNoTet);
+  std::vector<uint32_t> id(out.tets.size(), kNoNeighbour);
   for (size_t i = 0; i < out.tets.size(); ++i) {
     const uint32_t r = find(uint32_t(i));
-    if (id[r] == kNoTet) id[r] = uint32_t(out.count++);
+    if (id[r] == kNoNeighbour) id[r] = uint32_t(out.count++);
     out.group[i] = id[r];
   }
   return out;
@@ -108,22 +108,22 @@ size_t fans_around(const TetGraph& g, const std::vector<int>& label, uint32_t a,
   std::vector<std::pair<uint32_t, uint32_t>> links;
   for (uint32_t i = g.star_first[a]; i < g.star_first[a + 1]; ++i) {
     const uint32_t t = g.star[i];
-    if (label[t] != m || (b != kNoTet && !g.has(t, b))) continue;
+    if (label[t] != m || (b != kNoNeighbour && !g.has(t, b))) continue;
     const uint32_t* q = g.corners(t);
     for (int k = 0; k < 4; ++k) {
       if (q[k] == a || q[k] == b) continue;
       const uint32_t u = g.neighbour[4 * size_t(t) + size_t(k)];
-      if (u != kNoTet && label[u] == m) continue;
+      if (u != kNoNeighbour && label[u] == m) continue;
       uint32_t other[2], n = 0;
       for (int j = 0; j < 4; ++j)
         if (j != k && q[j] != a && q[j] != b) other[n++] = q[j];
-      if (b == kNoTet)
+      if (b == kNoNeighbour)
         links.emplace_back(other[0], other[1]);
       else
         links.emplace_back(other[0], other[0]);  // an edge's boundary faces: one each
     }
   }
-  if (b != kNoTet) return links.size() / 2;  // 2 per fan (a manifold edge has 2 faces)
+  if (b != kNoNeighbour) return links.size() / 2;  // 2 per fan (a manifold edge has 2 faces)
   std::map<uint32_t, uint32_t> root;
   std::function<uint32_t(uint32_t)> find = [&](uint32_t x) {
     auto it = root.find(x);
@@ -158,7 +158,7 @@ bool repair_element(const TetGraph& g, std::vector<int>& label, uint32_t a, uint
     for (int k = 0; k < 4; ++k) {
       if (q[k] == a || q[k] == b) continue;
       const uint32_t u = g.neighbour[4 * size_t(t) + size_t(k)];
-      if (u == kNoTet) continue;
+      if (u == kNoNeighbour) continue;
       const size_t j = size_t(std::find(gr.tets.begin(), gr.tets.end(), u) - gr.tets.begin());
       if (j == gr.tets.size() || gr.group[j] == gr.group[i]) continue;
       ++next_labels[gr.group[i]][label[u]];
@@ -224,7 +224,7 @@ LabelStats label_materials(TetMesh& mesh, const MaterialLabeler& labeler, int th
       std::map<int, int> count;
       for (int k = 0; k < 4; ++k) {
         const uint32_t u = g.neighbour[4 * t + size_t(k)];
-        if (u != kNoTet && label[u] != 0) ++count[label[u]];
+        if (u != kNoNeighbour && label[u] != 0) ++count[label[u]];
       }
       int best = 0, most = 0;
       for (const auto& [l, n] : count)
@@ -246,7 +246,7 @@ LabelStats label_materials(TetMesh& mesh, const MaterialLabeler& labeler, int th
       const uint32_t* q = &mesh.tets[4 * t];
       for (int k = 0; k < 4; ++k) {
         const uint32_t u = g.neighbour[4 * t + size_t(k)];
-        if (u != kNoTet && label[u] == label[t]) continue;
+        if (u != kNoNeighbour && label[u] == label[t]) continue;
         uint32_t f[3], n = 0;
         for (int j = 0; j < 4; ++j)
           if (j != k) f[n++] = q[j];
@@ -270,9 +270,10 @@ LabelStats label_materials(TetMesh& mesh, const MaterialLabeler& labeler, int th
         if (std::find(here.begin(), here.end(), label[g.star[i]]) == here.end())
           here.push_back(label[g.star[i]]);
       for (int m : here) {
-        if (fans_around(g, label, v, kNoTet, m) <= 1) continue;
+        if (fans_around(g, label, v, kNoNeighbour, m) <= 1) continue;
         ++found;
-        if (repair_element(g, label, v, kNoTet, m, stats.relabelled)) ++stats.vertices_repaired;
+        if (repair_element(g, label, v, kNoNeighbour, m, stats.relabelled))
+          ++stats.vertices_repaired;
       }
     }
     stats.left = found;
