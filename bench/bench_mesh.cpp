@@ -8,6 +8,8 @@
 //   bench_mesh [--models DIR] [--only MODEL] [--quick] [--repeat R] [--no-cgal]
 //   bench_mesh --scale [--scale-max N] [--models DIR] [--repeat R]
 //   bench_mesh --tricks [--only MODEL] [--models DIR] [--repeat R]
+//   bench_mesh --materials [--materials-vertices N] [--materials-gradation K]
+//              [--only INPUT] [--models DIR] [--repeat R] [--no-cgal]
 //
 //   --models DIR   where fandisk.off, joint.off and bunny00.off are
 //                  (default /tmp/models; they come from CGAL's data,
@@ -35,6 +37,10 @@
 //                  (default off: CGAL's default topology)
 //   --cgal-graded  on a graded model (the bunny), CGAL's sizes follow vtm's
 //                  sizing field mu instead of being uniform (see load_field)
+//   --materials    several materials in one mesh (issue 16), below, instead
+//                  of the models; --only spheres, bunny, boxes or blocks
+//   --materials-vertices N   its vertex budget (default 10000)
+//   --materials-gradation K  vtm's K there (default 0: uniform, as CGAL's)
 //
 // The models (vertex budget N, sizing):
 //   torus    R = 1, r = 0.4, vtm::make_torus(1, 0.4, 128, 48), N = 1000,
@@ -82,6 +88,34 @@
 // time; "cpu" is the child's user + system time over the same span (vtm may
 // use both cores; CGAL runs sequentially, Sequential_tag).
 //
+// --materials: the inputs of tests/material_fixtures.h, each a list of
+// closed surfaces, one material each (labels 1, 2, ...):
+//   spheres  nested_spheres(): radii 1, 0.75, 0.5, 0.25, four materials
+//   bunny    inside_sphere(bunny00.off): the bunny (2) in a sphere (1);
+//            skipped, with a message, when --models has no bunny00.off
+//   boxes    two_boxes(): two unit cubes sharing a face
+//   blocks   three_blocks(): three blocks meeting along a line
+// vtm: vtm::mesh(surfaces, Options{vertices = N, gradation = K}), the other
+// options at their defaults, timed around that call alone (the surfaces are
+// in memory; it checks them and builds their complex itself). CGAL:
+// cgal_materials.h, a Polyhedral_complex_mesh_domain_3 whose patches are
+// vtm::build_material_complex's triangles grouped by their pair of labels
+// (built in the parent, an input like a user's patch files), with
+// detect_features(20) on the boxes and blocks and detect_borders() alone on
+// the smooth spheres and bunny; the criteria, the optimisers and the size
+// search as for the models (s tuned to N vertices), timed from making the
+// patches' Polyhedra to the end of exude. Both runs are children as above.
+// The figures, by the same code for both (fill_materials): per input the
+// whole mesh (vertices, tets, volume, radius ratio min and mean, min
+// dihedral, slivers below 0.25, check_mesh problems), and per material its
+// tets (vtm's tet_refs, CGAL's subdomain index) measured with tet_shape, its
+// volume against its region's in the input (the divergence theorem over
+// the complex's triangles, counted for the label behind and against the one
+// in front), and the check_mesh problems of its sub-mesh (its tets alone:
+// every material's boundary must be a closed 2-manifold); then the vtm/CGAL
+// ratios of tets, radius ratio min and mean and min dihedral per row, of
+// time per input, and a summary.
+//
 // Exit codes: 0, 64 for a bad option, 70 when a run failed (the tables are
 // still printed, the failed run marked).
 //
@@ -92,6 +126,8 @@
 
 // CGAL first: cgal_peer.h turns CGAL's assertions off before its headers.
 #include "bench/cgal_peer.h"
+// After cgal_peer.h: the complex domain, the per-material figures.
+#include "bench/cgal_materials.h"
 
 #include <unistd.h>
 
@@ -106,6 +142,7 @@
 #include <vector>
 
 #include "bench/bench_util.h"
+#include "tests/material_fixtures.h"
 #include "vtm.h"
 #include "vtm/io/atomic_file.h"
 #include "vtm/mesher.h"
@@ -118,6 +155,19 @@ using namespace bench;
 constexpr double kFeatureAngle = 20.0;  // vtm's default, used for CGAL too
 
 // ---- vtm -------------------------------------------------------------------
+
+// A run's phases and counts from vtm's MeshInfo.
+void record_info(const vtm::MeshInfo& info, Run& r) {
+  for (const auto& ph : info.seconds) r.add_phase(ph.first.c_str(), ph.second);
+  r.iterations = info.iterations;
+  r.sec_delaunay = info.seconds_delaunay;
+  r.sec_quadrature = info.seconds_quadrature;
+  r.sec_update = info.seconds_update;
+  r.last_move = info.last_move;
+  r.crease_edges = double(info.crease_edges);
+  r.corners = double(info.corners);
+  r.dropped = double(info.dropped_vertices);
+}
 
 // tweak (may be empty) changes the options after vertices and gradation.
 void run_vtm(const std::string& path, size_t n, double gradation, bool quality, Run& r,
@@ -133,15 +183,7 @@ void run_vtm(const std::string& path, size_t n, double gradation, bool quality, 
   vtm::MeshInfo info;
   vtm::TetMesh mesh = vtm::mesh(surface, o, &info);
   stop(m, r);
-  for (const auto& ph : info.seconds) r.add_phase(ph.first.c_str(), ph.second);
-  r.iterations = info.iterations;
-  r.sec_delaunay = info.seconds_delaunay;
-  r.sec_quadrature = info.seconds_quadrature;
-  r.sec_update = info.seconds_update;
-  r.last_move = info.last_move;
-  r.crease_edges = double(info.crease_edges);
-  r.corners = double(info.corners);
-  r.dropped = double(info.dropped_vertices);
+  record_info(info, r);
   if (quality) {
     fill_quality(mesh, surface, r);
   } else {
@@ -154,6 +196,25 @@ void run_vtm(const std::string& path, size_t n, double gradation, bool quality, 
 
 void row(const char* label, const std::string& a, const std::string& b) {
   std::printf("  %-34s %14s %14s\n", label, a.c_str(), b.c_str());
+}
+
+// CGAL's criteria at its size s, its features and sizing (setup, as
+// printed), its optimisers' return codes (c may be null: not run), then the
+// size search's passes (tuned may be null: none).
+void print_cgal_setup(const Run* c, const Tuned* tuned, const std::string& setup) {
+  if (c) {
+    std::printf(
+        "  CGAL: s = %.6g = cell_size = facet_size, edge_size = %.6g, facet_distance = %.6g,%s "
+        "%s\n",
+        c->size, g_cgal.edge * c->size, g_cgal.distance * c->size,
+        g_cgal.manifold ? " manifold()," : "", setup.c_str());
+    std::printf("  CGAL optimisers: %s\n", c->codes);
+  }
+  if (tuned && tuned->ok) {
+    std::printf("  CGAL size search (refinement only, %.1f s):", tuned->seconds);
+    for (const auto& p : tuned->passes) std::printf(" s=%.5g->%.0f", p.first, p.second);
+    std::printf("\n");
+  }
 }
 
 struct Model {
@@ -223,24 +284,12 @@ void print_model(const Model& m, const Summary& s, const Tuned* tuned, bool no_c
         "  vtm: %.0f crease edges, %.0f corners, %.0f vertices dropped by the extraction, last "
         "move %.3g\n",
         v.crease_edges, v.corners, v.dropped, v.last_move);
-  if (hc) {
-    std::printf(
-        "  CGAL: s = %.6g = cell_size = facet_size, edge_size = %.6g, facet_distance = %.6g,%s %s, "
-        "%s\n",
-        c.size, g_cgal.edge * c.size, g_cgal.distance * c.size,
-        g_cgal.manifold ? " manifold()," : "",
-        m.cgal_features ? "detect_features(20)" : "no feature detection",
-        m.gradation > 0
-            ? (g_cgal_graded ? "graded: sizes times vtm's mu(x) / mu_ref (--cgal-graded)"
-                             : "uniform (no analogue of vtm's K)")
-            : "uniform");
-    std::printf("  CGAL optimisers: %s\n", c.codes);
-  }
-  if (tuned && tuned->ok) {
-    std::printf("  CGAL size search (refinement only, %.1f s):", tuned->seconds);
-    for (const auto& p : tuned->passes) std::printf(" s=%.5g->%.0f", p.first, p.second);
-    std::printf("\n");
-  }
+  const std::string setup =
+      std::string(m.cgal_features ? "detect_features(20)" : "no feature detection") + ", " +
+      (m.gradation > 0 ? (g_cgal_graded ? "graded: sizes times vtm's mu(x) / mu_ref (--cgal-graded)"
+                                        : "uniform (no analogue of vtm's K)")
+                       : "uniform");
+  print_cgal_setup(hc ? &c : nullptr, tuned, setup);
   if (hv && hc)
     std::printf(
         "  ratios: CGAL/vtm time %.2f (cpu %.2f), CGAL/vtm memory %.2f, min rr vtm-CGAL %+.4f, "
@@ -286,7 +335,10 @@ void print_summary(const std::vector<Summary>& all, bool no_cgal) {
                "usage: bench_mesh [--models DIR] [--only torus|fandisk|joint|bunny00] [--quick]\n"
                "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] "
                "[--cgal-manifold] [--cgal-graded]\n"
-               "                  [--scale [--scale-max N]] [--tricks]\n",
+               "                  [--scale [--scale-max N]] [--tricks]\n"
+               "       bench_mesh --materials [--materials-vertices N] [--materials-gradation K]\n"
+               "                  [--only spheres|bunny|boxes|blocks] [--models DIR] [--repeat R] "
+               "[--no-cgal]\n",
                msg);
   std::exit(64);
 }
@@ -320,10 +372,7 @@ int run_scale(const std::string& dir, double max_n, int repeat) {
   bool failed = false;
   for (double nd = 1e3; nd <= max_n * 1.0000001; nd *= 10) {
     const size_t n = size_t(std::llround(nd));
-    std::vector<Run> runs;
-    for (int k = 0; k < repeat; ++k)
-      runs.push_back(in_child([&](Run& r) { run_vtm(path, n, 1.0, true, r); }));
-    const Run r = combine(runs);
+    const Run r = repeated(repeat, [&](Run& c) { run_vtm(path, n, 1.0, true, c); });
     if (!r.ok) {
       std::printf("%8zu FAILED: %s\n", n, r.error);
       failed = true;
@@ -388,11 +437,8 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
     }
     double base = 0;
     for (const Variant& v : variants) {
-      std::vector<Run> runs;
-      for (int k = 0; k < repeat; ++k)
-        runs.push_back(
-            in_child([&](Run& r) { run_vtm(m.path, m.n, m.gradation, true, r, v.tweak); }));
-      const Run r = combine(runs);
+      const Run r =
+          repeated(repeat, [&](Run& c) { run_vtm(m.path, m.n, m.gradation, true, c, v.tweak); });
       if (!r.ok) {
         std::printf("%-8s %-20s FAILED: %s\n", m.name, v.name, r.error);
         failed = true;
@@ -413,18 +459,285 @@ int run_tricks(const std::vector<Model>& models, const std::string& only, int re
   return failed ? 70 : 0;
 }
 
+// ---- several materials (--materials) ----------------------------------------
+
+struct MaterialInput {
+  const char* name;
+  std::string what;                    // as printed
+  std::vector<vtm::Surface> surfaces;  // one material each, labels 1, 2, ...
+  double cgal_angle;                   // detect_features' angle; 0: borders only
+  std::string skipped;                 // why it is not measured (empty: it is)
+};
+
+// vtm on the surfaces in memory, timed around vtm::mesh alone (it checks
+// them and builds their complex itself).
+void run_vtm_materials(const MaterialInput& in, size_t n, double gradation,
+                       const vtm::Surface& boundary, MaterialRun& r) {
+  const Marker m = start();
+  vtm::Options o;
+  o.vertices = n;
+  o.gradation = gradation;
+  vtm::MeshInfo info;
+  const vtm::TetMesh mesh = vtm::mesh(in.surfaces, o, &info);
+  stop(m, r);
+  record_info(info, r);
+  std::vector<int> labels = mesh.tet_refs;
+  if (labels.empty()) labels.assign(mesh.num_tets(), 1);
+  fill_materials(mesh, labels, int(in.surfaces.size()), boundary, r);
+}
+
+struct MaterialSummary {
+  std::string name;
+  std::vector<double> volumes;  // the input regions', per label
+  bool has_vtm = false, has_cgal = false;
+  MaterialRun vtm, cgal;
+};
+
+// (mesh - input) / input, in percent.
+double volume_error(double mesh, double input) {
+  return input != 0 ? 100.0 * (mesh - input) / input : 0.0;
+}
+
+void material_line(const char* material, const char* who, const MaterialFigures& f,
+                   double input_volume) {
+  std::printf("  %-8s %-8s %7.0f %8.0f %10.5f %+9.3f %7.4f %7.4f %7.2f %6.0f %5.0f\n", material,
+              who, f.vertices, f.tets, f.volume, volume_error(f.volume, input_volume), f.rr_min,
+              f.rr_mean, f.dih_min, f.slivers, f.problems);
+}
+
+void ratio_line(const MaterialFigures& v, const MaterialFigures& c) {
+  auto q = [](double a, double b) { return b > 0 ? fmt("%.2f", a / b) : std::string("-"); };
+  std::printf("  %-8s %-8s %7s %8s %10s %9s %7s %7s %7s\n", "", "vtm/CGAL", "",
+              q(v.tets, c.tets).c_str(), "", "", q(v.rr_min, c.rr_min).c_str(),
+              q(v.rr_mean, c.rr_mean).c_str(), q(v.dih_min, c.dih_min).c_str());
+}
+
+// The whole mesh's figures as a MaterialFigures (its problems: check_mesh).
+MaterialFigures whole_figures(const MaterialRun& r) {
+  MaterialFigures f;
+  f.vertices = r.vertices;
+  f.tets = r.tets;
+  f.volume = r.volume;
+  f.rr_min = r.rr_min;
+  f.rr_mean = r.rr_mean;
+  f.dih_min = r.dih_min;
+  f.slivers = r.slivers;
+  f.problems = r.problems;
+  return f;
+}
+
+void print_phases(const char* who, const Run& r) {
+  std::printf("  %s phases (s):", who);
+  for (int i = 0; i < r.num_phases; ++i)
+    std::printf("%s %s %.3f", i ? "," : "", r.phase_name[i], r.phase_sec[i]);
+  std::printf("\n");
+}
+
+void print_material_input(const MaterialInput& in, const MaterialSummary& s, const Tuned* tuned,
+                          size_t n, double gradation) {
+  const MaterialRun& v = s.vtm;
+  const MaterialRun& c = s.cgal;
+  const bool hv = s.has_vtm && v.ok, hc = s.has_cgal && c.ok;
+  std::printf("\n== %s: %s; %zu materials, N = %zu, vtm K = %g, CGAL uniform\n", in.name,
+              in.what.c_str(), in.surfaces.size(), n, gradation);
+  double total = 0;
+  std::printf("  input volumes:");
+  for (size_t l = 0; l < s.volumes.size(); ++l) {
+    std::printf(" %zu: %.6g", l + 1, s.volumes[l]);
+    total += s.volumes[l];
+  }
+  std::printf("; all %.6g\n", total);
+  if (s.has_vtm && !v.ok) std::printf("  vtm FAILED: %s\n", v.error);
+  if (s.has_cgal && !c.ok) std::printf("  CGAL FAILED: %s\n", c.error);
+  if (tuned && !tuned->ok) std::printf("  CGAL size search FAILED: %s\n", tuned->error.c_str());
+  std::printf("  %-8s %-8s %7s %8s %10s %9s %7s %7s %7s %6s %5s\n", "material", "who", "verts",
+              "tets", "volume", "vol err%", "rr min", "rr mean", "dih min", "sliv", "bad");
+  for (int l = 0; l <= int(s.volumes.size()); ++l) {
+    const std::string name = l == 0 ? "all" : std::to_string(l);
+    const double input = l == 0 ? total : s.volumes[l - 1];
+    const MaterialFigures fv = l == 0 ? whole_figures(v) : v.mat[l - 1];
+    const MaterialFigures fc = l == 0 ? whole_figures(c) : c.mat[l - 1];
+    if (hv) material_line(name.c_str(), "vtm", fv, input);
+    if (hc) material_line(hv ? "" : name.c_str(), "CGAL", fc, input);
+    if (hv && hc) ratio_line(fv, fc);
+  }
+  if (hv || hc) {
+    std::printf("  time (s):");
+    if (hv) std::printf(" vtm %.3f (cpu %.3f, peak %.1f MB)", v.total, v.cpu, v.peak_mb);
+    if (hc)
+      std::printf("%s CGAL %.3f (cpu %.3f, peak %.1f MB)", hv ? "," : "", c.total, c.cpu,
+                  c.peak_mb);
+    if (hv && hc) std::printf("; vtm/CGAL %.3f", v.total / c.total);
+    std::printf("\n");
+  }
+  if (hv) print_phases("vtm", v);
+  if (hc) print_phases("CGAL", c);
+  for (const MaterialRun* r : {hv ? &v : nullptr, hc ? &c : nullptr}) {
+    if (!r) continue;
+    const char* who = r == &v ? "vtm" : "CGAL";
+    if (r->problems > 0) std::printf("  %s first problem: %s\n", who, r->first_problem);
+    if (r->first_material_problem[0])
+      std::printf("  %s first problem of a material: %s\n", who, r->first_material_problem);
+    if (r->unlabelled > 0) std::printf("  %s: %.0f tets without a material\n", who, r->unlabelled);
+  }
+  if (hv) std::printf("  vtm: %.0f crease edges, %.0f corners\n", v.crease_edges, v.corners);
+  if (hv || hc) {
+    std::printf("  surface distance mean/max (%% diag):");
+    if (hv) std::printf(" vtm %.4f/%.4f", v.dist_mean, v.dist_max);
+    if (hc) std::printf("%s CGAL %.4f/%.4f", hv ? "," : "", c.dist_mean, c.dist_max);
+    std::printf("\n");
+  }
+  print_cgal_setup(hc ? &c : nullptr, tuned,
+                   in.cgal_angle > 0 ? "detect_features(20)" : "detect_borders()");
+}
+
+// Over the materials: the worst rr min, dihedral min, |volume error| and
+// the materials' problems.
+struct Worst {
+  double rr_min = 1e300, dih_min = 1e300, vol_err = 0, problems = 0;
+};
+Worst worst_material(const MaterialRun& r, const std::vector<double>& volumes) {
+  Worst w;
+  for (int l = 0; l < r.materials; ++l) {
+    w.rr_min = std::min(w.rr_min, r.mat[l].rr_min);
+    w.dih_min = std::min(w.dih_min, r.mat[l].dih_min);
+    w.vol_err = std::max(w.vol_err, std::fabs(volume_error(r.mat[l].volume, volumes[l])));
+    w.problems += r.mat[l].problems;
+  }
+  return w;
+}
+
+void print_material_summary(const std::vector<MaterialSummary>& all, bool no_cgal) {
+  std::printf(
+      "\n== summary (whole meshes; vol err: the largest |volume error| of a material, %%; bad: "
+      "validity problems of the whole mesh + of the materials' sub-meshes)\n");
+  std::printf("%-7s %-4s %7s %8s %13s %7s %5s %5s %8s %8s %8s\n", "input", "who", "verts", "tets",
+              "rr min/mean", "dih min", "sliv", "bad", "vol err", "time s", "peak MB");
+  auto line = [](const MaterialSummary& s, const char* who, const MaterialRun& r) {
+    if (!r.ok) {
+      std::printf("%-7s %-4s FAILED: %s\n", s.name.c_str(), who, r.error);
+      return;
+    }
+    const Worst w = worst_material(r, s.volumes);
+    std::printf("%-7s %-4s %7.0f %8.0f %6.4f/%6.4f %7.2f %5.0f %5.0f %8.3f %8.3f %8.1f\n",
+                s.name.c_str(), who, r.vertices, r.tets, r.rr_min, r.rr_mean, r.dih_min, r.slivers,
+                r.problems + w.problems, w.vol_err, r.total, r.peak_mb);
+  };
+  for (const MaterialSummary& s : all) {
+    if (s.has_vtm) line(s, "vtm", s.vtm);
+    if (s.has_cgal) line(s, "CGAL", s.cgal);
+  }
+  if (no_cgal) return;
+  std::printf("\n%-7s %10s %10s %10s %10s %10s %14s\n", "input", "vtm/CGAL t", "cpu", "rr min",
+              "rr mean", "dih min", "worst mat rr");
+  for (const MaterialSummary& s : all)
+    if (s.has_vtm && s.has_cgal && s.vtm.ok && s.cgal.ok) {
+      const Worst wv = worst_material(s.vtm, s.volumes), wc = worst_material(s.cgal, s.volumes);
+      std::printf("%-7s %10.3f %10.3f %10.2f %10.2f %10.2f %14.2f\n", s.name.c_str(),
+                  s.vtm.total / s.cgal.total, s.vtm.cpu / s.cgal.cpu, s.vtm.rr_min / s.cgal.rr_min,
+                  s.vtm.rr_mean / s.cgal.rr_mean, s.vtm.dih_min / s.cgal.dih_min,
+                  wv.rr_min / wc.rr_min);
+    }
+}
+
+int run_materials(const std::string& dir, const std::string& only, size_t n, double gradation,
+                  int repeat, bool no_cgal) {
+  std::printf(
+      "bench_mesh --materials: vtm %s against CGAL %s Mesh_3 (Polyhedral_complex_mesh_domain_3, "
+      "make_mesh_3 + odt + perturb + exude), %d run(s) each%s\n",
+      vtm::version(), CGAL_VERSION_STR, repeat, no_cgal ? " (vtm only)" : "");
+  std::vector<MaterialInput> inputs;
+  inputs.push_back({"spheres", "4 nested spheres of radii 1, 0.75, 0.5, 0.25",
+                    fixtures::nested_spheres(), 0.0, ""});
+  const std::string bunny = dir + "/bunny00.off";
+  MaterialInput b{"bunny", "bunny00.off inside a sphere", {}, 0.0, ""};
+  if (!file_exists(bunny)) {
+    b.skipped = bunny + " is absent";
+  } else if (only.empty() || only == "bunny") {
+    try {
+      b.surfaces = fixtures::inside_sphere(vtm::read_surface(bunny));
+    } catch (const std::exception& e) {
+      b.skipped = e.what();
+    }
+  }
+  inputs.push_back(b);
+  inputs.push_back(
+      {"boxes", "two unit cubes sharing the face x = 1", fixtures::two_boxes(), kFeatureAngle, ""});
+  inputs.push_back({"blocks", "three blocks meeting along the line x = y = 1",
+                    fixtures::three_blocks(), kFeatureAngle, ""});
+
+  std::vector<MaterialSummary> all;
+  bool failed = false;
+  for (const MaterialInput& in : inputs) {
+    if (!only.empty() && only != in.name) continue;
+    if (!in.skipped.empty()) {
+      std::printf("\n== %s: skipped, %s\n", in.name, in.skipped.c_str());
+      continue;
+    }
+    MaterialSummary s;
+    s.name = in.name;
+    vtm::MaterialComplex mc;
+    try {
+      mc = vtm::build_material_complex(in.surfaces, {});
+    } catch (const std::exception& e) {
+      std::printf("\n== %s: the input complex FAILED: %s\n", in.name, e.what());
+      failed = true;
+      continue;
+    }
+    s.volumes = region_volumes(mc);
+    const vtm::Surface boundary = complex_boundary(mc);
+    s.vtm = repeated<MaterialRun>(
+        repeat, [&](MaterialRun& r) { run_vtm_materials(in, n, gradation, boundary, r); });
+    s.has_vtm = true;
+    failed |= !s.vtm.ok;
+    Tuned tuned;
+    if (!no_cgal) {
+      double volume = 0;
+      for (double v : s.volumes) volume += v;
+      tuned = tune_cgal_materials(mc, in.cgal_angle, n, volume);
+      if (tuned.ok) {
+        s.cgal = repeated<MaterialRun>(
+            repeat, [&](MaterialRun& r) { run_cgal_materials(mc, in.cgal_angle, tuned.size, r); });
+        s.has_cgal = true;
+        failed |= !s.cgal.ok;
+      } else {
+        failed = true;
+      }
+    }
+    print_material_input(in, s, no_cgal ? nullptr : &tuned, n, gradation);
+    all.push_back(s);
+  }
+  print_material_summary(all, no_cgal);
+  return failed ? 70 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string dir = "/tmp/models", only;
-  bool quick = false, no_cgal = false, scale = false, tricks = false;
+  bool quick = false, no_cgal = false, scale = false, tricks = false, materials = false;
   int repeat = 1;
   double scale_max = 1e5;
+  size_t materials_n = 10000;
+  double materials_k = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
       if (i + 1 >= argc) usage((a + " needs a value").c_str());
       return argv[++i];
+    };
+    // The next argument as a number in [lo, hi] ((lo, hi] when lo_open), an
+    // integer when integral; usage() otherwise.
+    auto number = [&](double lo, double hi, bool integral, bool lo_open = false) {
+      const std::string v = value();
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(lo_open ? x > lo : x >= lo) || !(x <= hi) ||
+          (integral && x != std::floor(x)))
+        usage((a + " wants " + (integral ? "an integer" : "a number") + " in " +
+               (lo_open ? "(" : "[") + fmt("%g", lo) + ", " + fmt("%g", hi) + "], not '" + v + "'")
+                  .c_str());
+      return x;
     };
     if (a == "--models")
       dir = value();
@@ -438,45 +751,49 @@ int main(int argc, char** argv) {
       scale = true;
     else if (a == "--tricks")
       tricks = true;
+    else if (a == "--materials")
+      materials = true;
+    else if (a == "--materials-vertices")
+      materials_n = size_t(number(100, 1e7, true));
+    else if (a == "--materials-gradation")
+      materials_k = number(0, 10, false);
     else if (a == "--cgal-manifold")
       g_cgal.manifold = true;
     else if (a == "--cgal-graded")
       g_cgal_graded = true;
-    else if (a == "--cgal-edge" || a == "--cgal-distance") {
-      const std::string v = value();
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (*end || !(x > 0 && x <= 10))
-        usage((a + " wants a number in (0, 10], not '" + v + "'").c_str());
-      (a == "--cgal-edge" ? g_cgal.edge : g_cgal.distance) = x;
-    } else if (a == "--repeat") {
-      const std::string v = value();
-      char* end = nullptr;
-      const long r = std::strtol(v.c_str(), &end, 10);
-      if (*end || r < 1 || r > 100)
-        usage(("--repeat wants an integer in [1, 100], not '" + v + "'").c_str());
-      repeat = int(r);
-    } else if (a == "--scale-max") {
-      const std::string v = value();
-      char* end = nullptr;
-      scale_max = std::strtod(v.c_str(), &end);
-      if (*end || !(scale_max >= 1e3 && scale_max <= 1e7))
-        usage(("--scale-max wants a number in [1e3, 1e7], not '" + v + "'").c_str());
-    } else if (a == "-h" || a == "--help") {
+    else if (a == "--cgal-edge")
+      g_cgal.edge = number(0, 10, false, true);
+    else if (a == "--cgal-distance")
+      g_cgal.distance = number(0, 10, false, true);
+    else if (a == "--repeat")
+      repeat = int(number(1, 100, true));
+    else if (a == "--scale-max")
+      scale_max = number(1e3, 1e7, false);
+    else if (a == "-h" || a == "--help") {
       std::printf(
           "usage: bench_mesh [--models DIR] [--only torus|fandisk|joint|bunny00] [--quick]\n"
           "                  [--repeat R] [--no-cgal] [--cgal-edge E] [--cgal-distance D] "
           "[--cgal-manifold] [--cgal-graded]\n"
           "                  [--scale [--scale-max N]] [--tricks]\n"
+          "       bench_mesh --materials [--materials-vertices N] [--materials-gradation K]\n"
+          "                  [--only spheres|bunny|boxes|blocks] [--models DIR] [--repeat R] "
+          "[--no-cgal]\n"
           "(details: the comment at the top of bench/bench_mesh.cpp)\n");
       return 0;
     } else
       usage(("unknown argument '" + a + "'").c_str());
   }
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  if (materials) {
+    if (only == "bunny00") only = "bunny";
+    if (!only.empty() && only != "spheres" && only != "bunny" && only != "boxes" &&
+        only != "blocks")
+      usage(("--only: unknown input '" + only + "' (spheres, bunny, boxes, blocks)").c_str());
+    return run_materials(dir, only, materials_n, materials_k, repeat, no_cgal);
+  }
   if (only == "bunny") only = "bunny00";
   if (!only.empty() && only != "torus" && only != "fandisk" && only != "joint" && only != "bunny00")
     usage(("--only: unknown model '" + only + "' (torus, fandisk, joint, bunny00)").c_str());
-  std::setvbuf(stdout, nullptr, _IOLBF, 0);
 
   if (scale) return run_scale(dir, scale_max, repeat);
 
@@ -533,10 +850,7 @@ int main(int argc, char** argv) {
     }
     Summary s;
     s.name = m.name;
-    std::vector<Run> runs;
-    for (int k = 0; k < repeat; ++k)
-      runs.push_back(in_child([&](Run& r) { run_vtm(m.path, m.n, m.gradation, true, r); }));
-    s.vtm = combine(runs);
+    s.vtm = repeated(repeat, [&](Run& r) { run_vtm(m.path, m.n, m.gradation, true, r); });
     s.has_vtm = true;
     failed |= !s.vtm.ok;
     Tuned tuned;
@@ -552,10 +866,7 @@ int main(int argc, char** argv) {
       const double angle = m.cgal_features ? kFeatureAngle : 0.0;
       if (volume > 0) tuned = tune_cgal(m.path, angle, m.n, volume);
       if (tuned.ok) {
-        runs.clear();
-        for (int k = 0; k < repeat; ++k)
-          runs.push_back(in_child([&](Run& r) { run_cgal(m.path, angle, tuned.size, r); }));
-        s.cgal = combine(runs);
+        s.cgal = repeated(repeat, [&](Run& r) { run_cgal(m.path, angle, tuned.size, r); });
         s.has_cgal = true;
         failed |= !s.cgal.ok;
       } else {

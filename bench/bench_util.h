@@ -23,6 +23,7 @@
 #include <cstring>
 #include <exception>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vtm.h"
@@ -139,12 +140,13 @@ inline void stop(const Marker& m, Run& r) {
   r.peak_mb = double(hwm - m.baseline_kb) / 1024.0;
 }
 
-// Runs f(Run&) in a forked child; a throw or a crash gives ok = false with
+// Runs f(R&) in a forked child; a throw or a crash gives ok = false with
 // the reason. With timeout_s > 0 the child is killed (SIGKILL) when it has
 // not answered after that many seconds, and the error says "timeout".
-template <class F>
-Run in_child(F&& f, double timeout_s = 0) {
-  Run r;
+// R is Run or a plain-data extension of it (MaterialRun).
+template <class R, class F>
+R in_child_as(F&& f, double timeout_s = 0) {
+  R r;
   int fd[2];
   if (pipe(fd) != 0) {
     std::snprintf(r.error, sizeof r.error, "pipe: %s", std::strerror(errno));
@@ -161,7 +163,7 @@ Run in_child(F&& f, double timeout_s = 0) {
   }
   if (pid == 0) {
     close(fd[0]);
-    Run c;
+    R c;
     try {
       f(c);
       c.ok = true;
@@ -198,10 +200,10 @@ Run in_child(F&& f, double timeout_s = 0) {
   int status = 0;
   waitpid(pid, &status, 0);
   if (timed_out) {
-    r = Run();
+    r = R();
     std::snprintf(r.error, sizeof r.error, "timeout (killed after %g s)", timeout_s);
   } else if (got != sizeof r) {
-    r = Run();
+    r = R();
     if (WIFSIGNALED(status))
       std::snprintf(r.error, sizeof r.error, "the child died of signal %d (%s)", WTERMSIG(status),
                     strsignal(WTERMSIG(status)));
@@ -210,6 +212,11 @@ Run in_child(F&& f, double timeout_s = 0) {
                     WIFEXITED(status) ? WEXITSTATUS(status) : -1);
   }
   return r;
+}
+
+template <class F>
+Run in_child(F&& f, double timeout_s = 0) {
+  return in_child_as<Run>(std::forward<F>(f), timeout_s);
 }
 
 inline void fill_quality(const vtm::TetMesh& mesh, const vtm::Surface& input, Run& r) {
@@ -240,15 +247,17 @@ inline double median(std::vector<double> v) {
 
 // The first successful run with its times and memory replaced by the
 // medians over all the successful runs; the first failure if none succeeded.
-inline Run combine(const std::vector<Run>& runs) {
-  std::vector<const Run*> ok;
-  for (const Run& r : runs)
+// R: Run or an extension of it (its own fields are the first run's).
+template <class R>
+R combine(const std::vector<R>& runs) {
+  std::vector<const R*> ok;
+  for (const R& r : runs)
     if (r.ok) ok.push_back(&r);
-  if (ok.empty()) return runs.empty() ? Run() : runs[0];
-  Run out = *ok[0];
+  if (ok.empty()) return runs.empty() ? R() : runs[0];
+  R out = *ok[0];
   auto med = [&](auto get) {
     std::vector<double> v;
-    for (const Run* r : ok) v.push_back(get(*r));
+    for (const R* r : ok) v.push_back(get(*r));
     return median(v);
   };
   out.total = med([](const Run& r) { return r.total; });
@@ -262,6 +271,14 @@ inline Run combine(const std::vector<Run>& runs) {
     out.phase_sec[i] = med([&](const Run& r) { return r.phase(name.c_str()); });
   }
   return out;
+}
+
+// f(R&) run `repeat` times, each in a forked child (in_child_as), combined.
+template <class R = Run, class F>
+R repeated(int repeat, F&& f) {
+  std::vector<R> runs;
+  for (int k = 0; k < repeat; ++k) runs.push_back(in_child_as<R>(f));
+  return combine(runs);
 }
 
 inline std::string fmt(const char* f, double v) {

@@ -113,13 +113,17 @@ struct PtrHash {
 };
 
 // The cells in the complex as a vtm::TetMesh: vertices renumbered in order
-// of first use, tets positively oriented.
-inline vtm::TetMesh to_tetmesh(const C3t3& c3t3) {
+// of first use, tets positively oriented; with labels, each cell's
+// subdomain index there too (in the order of the tets). Any C3t3 (the
+// single domain's, the polyhedral complex's of cgal_materials.h).
+template <class C3>
+vtm::TetMesh to_tetmesh(const C3& c3t3, std::vector<int>* labels = nullptr) {
   vtm::TetMesh out;
   std::unordered_map<const void*, uint32_t, PtrHash> id;
-  const Tr& tr = c3t3.triangulation();
+  const auto& tr = c3t3.triangulation();
   auto point = tr.geom_traits().construct_point_3_object();
   for (auto c = c3t3.cells_in_complex_begin(); c != c3t3.cells_in_complex_end(); ++c) {
+    if (labels) labels->push_back(int(c3t3.subdomain_index(c)));
     uint32_t t[4];
     for (int i = 0; i < 4; ++i) {
       const auto v = c->vertex(i);
@@ -141,7 +145,8 @@ inline vtm::TetMesh to_tetmesh(const C3t3& c3t3) {
   return out;
 }
 
-inline size_t complex_vertex_count(const C3t3& c3t3) {
+template <class C3>
+size_t complex_vertex_count(const C3& c3t3) {
   std::unordered_map<const void*, char, PtrHash> seen;
   for (auto c = c3t3.cells_in_complex_begin(); c != c3t3.cells_in_complex_end(); ++c)
     for (int i = 0; i < 4; ++i) seen.emplace(&*c->vertex(i), 0);
@@ -158,25 +163,29 @@ inline Polyhedron read_polyhedron(const std::string& path) {
   return poly;
 }
 
-inline Criteria criteria(double s) {
+// Any Mesh_criteria_3 (Cr: the single domain's by default).
+template <class Cr = Criteria>
+Cr criteria(double s) {
   namespace P = CGAL::parameters;
   if (g_field)
-    return Criteria(P::edge_size = GradedSize{g_cgal.edge * s}, P::facet_angle = 25,
-                    P::facet_size = GradedSize{s},
-                    P::facet_distance = GradedSize{g_cgal.distance * s},
-                    P::cell_radius_edge_ratio = 3, P::cell_size = GradedSize{s});
-  return Criteria(P::edge_size = g_cgal.edge * s, P::facet_angle = 25, P::facet_size = s,
-                  P::facet_distance = g_cgal.distance * s, P::cell_radius_edge_ratio = 3,
-                  P::cell_size = s);
+    return Cr(P::edge_size = GradedSize{g_cgal.edge * s}, P::facet_angle = 25,
+              P::facet_size = GradedSize{s}, P::facet_distance = GradedSize{g_cgal.distance * s},
+              P::cell_radius_edge_ratio = 3, P::cell_size = GradedSize{s});
+  return Cr(P::edge_size = g_cgal.edge * s, P::facet_angle = 25, P::facet_size = s,
+            P::facet_distance = g_cgal.distance * s, P::cell_radius_edge_ratio = 3,
+            P::cell_size = s);
 }
 
-// The refinement, without the optimisers.
-inline C3t3 refine(const CgalDomain& domain, double s) {
+// The refinement, without the optimisers (C3 and D: any complex and its
+// domain, the single domain's by default).
+template <class C3 = C3t3, class D = CgalDomain>
+C3 refine(const D& domain, double s) {
   namespace P = CGAL::parameters;
+  using Cr = CGAL::Mesh_criteria_3<typename C3::Triangulation>;
   if (g_cgal.manifold)
-    return CGAL::make_mesh_3<C3t3>(domain, criteria(s), P::no_perturb(), P::no_exude(),
-                                   P::manifold());
-  return CGAL::make_mesh_3<C3t3>(domain, criteria(s), P::no_perturb(), P::no_exude());
+    return CGAL::make_mesh_3<C3>(domain, criteria<Cr>(s), P::no_perturb(), P::no_exude(),
+                                 P::manifold());
+  return CGAL::make_mesh_3<C3>(domain, criteria<Cr>(s), P::no_perturb(), P::no_exude());
 }
 
 inline const char* code_name(CGAL::Mesh_optimization_return_code c) {
@@ -212,10 +221,29 @@ inline void cgal_count(const std::string& path, double feature_angle, double s, 
   r.vertices = double(complex_vertex_count(c3t3));
 }
 
+// The optimisers after the refinement, each a phase of r, their return
+// codes in r.codes: odt (kOdtIterations), perturb, exude. Any complex and
+// its domain.
+template <class C3, class D>
+void optimise(C3& c3t3, const D& domain, Run& r) {
+  namespace P = CGAL::parameters;
+  Clock::time_point t = Clock::now();
+  const auto odt =
+      CGAL::odt_optimize_mesh_3(c3t3, domain, P::max_iteration_number = kOdtIterations);
+  r.add_phase("odt", since(t));
+  t = Clock::now();
+  const auto perturb = CGAL::perturb_mesh_3(c3t3, domain);
+  r.add_phase("perturb", since(t));
+  t = Clock::now();
+  const auto exude = CGAL::exude_mesh_3(c3t3);
+  r.add_phase("exude", since(t));
+  std::snprintf(r.codes, sizeof r.codes, "odt: %s, perturb: %s, exude: %s", code_name(odt),
+                code_name(perturb), code_name(exude));
+}
+
 // The full run at size s, timed from reading the file to the end of exude;
 // the quality report (against the file's surface) after the clock stops.
 inline void run_cgal(const std::string& path, double feature_angle, double s, Run& r) {
-  namespace P = CGAL::parameters;
   r.size = s;
   load_field(path);
   const Marker m = start();
@@ -229,19 +257,8 @@ inline void run_cgal(const std::string& path, double feature_angle, double s, Ru
   t = Clock::now();
   C3t3 c3t3 = refine(domain, s);
   r.add_phase("make_mesh_3", since(t));
-  t = Clock::now();
-  const auto odt =
-      CGAL::odt_optimize_mesh_3(c3t3, domain, P::max_iteration_number = kOdtIterations);
-  r.add_phase("odt", since(t));
-  t = Clock::now();
-  const auto perturb = CGAL::perturb_mesh_3(c3t3, domain);
-  r.add_phase("perturb", since(t));
-  t = Clock::now();
-  const auto exude = CGAL::exude_mesh_3(c3t3);
-  r.add_phase("exude", since(t));
+  optimise(c3t3, domain, r);
   stop(m, r);
-  std::snprintf(r.codes, sizeof r.codes, "odt: %s, perturb: %s, exude: %s", code_name(odt),
-                code_name(perturb), code_name(exude));
   const vtm::TetMesh mesh = to_tetmesh(c3t3);
   const vtm::Surface surface = vtm::read_surface(path);
   fill_quality(mesh, surface, r);
@@ -255,10 +272,12 @@ struct Tuned {
   double seconds = 0;
 };
 
-// Secant search on log n = a - p log s for n = N, each pass a child.
-// timeout_s > 0 bounds the whole search: a pass still running then is
-// killed and the search fails with "timeout".
-inline Tuned tune_cgal(const std::string& path, double feature_angle, size_t n, double volume,
+// Secant search on log n = a - p log s for n = N, each pass a child that
+// runs count(s, r): the refinement alone at size s, its vertex count in
+// r.vertices. volume: the domain's, for the first guess. timeout_s > 0
+// bounds the whole search: a pass still running then is killed and the
+// search fails with "timeout".
+inline Tuned tune_size(const std::function<void(double, Run&)>& count, size_t n, double volume,
                        double timeout_s = 0) {
   Tuned out;
   const Clock::time_point t0 = Clock::now();
@@ -276,7 +295,7 @@ inline Tuned tune_cgal(const std::string& path, double feature_angle, size_t n, 
         return out;
       }
     }
-    Run r = in_child([&](Run& c) { cgal_count(path, feature_angle, s, c); }, left);
+    Run r = in_child([&](Run& c) { count(s, c); }, left);
     if (!r.ok) {
       out.error = r.error;
       return out;
@@ -303,6 +322,13 @@ inline Tuned tune_cgal(const std::string& path, double feature_angle, size_t n, 
   out.ok = true;
   out.seconds = since(t0);
   return out;
+}
+
+// The search for one surface file (cgal_count's passes).
+inline Tuned tune_cgal(const std::string& path, double feature_angle, size_t n, double volume,
+                       double timeout_s = 0) {
+  return tune_size([&](double s, Run& r) { cgal_count(path, feature_angle, s, r); }, n, volume,
+                   timeout_s);
 }
 
 }  // namespace bench
