@@ -78,7 +78,8 @@
 // vertices swapped when its volume is negative).
 //
 // How it measures. Every run is a forked child process that starts from the
-// file name: it resets the kernel's peak-RSS counter (writes 5 to
+// file name: it gives the heap the parent had freed back to the system
+// (malloc_trim), resets the kernel's peak-RSS counter (writes 5 to
 // /proc/self/clear_refs), reads the baseline VmRSS, reads the input and
 // meshes it (timed with steady_clock; the CGAL phases are read, domain
 // construction with feature detection, refinement, odt, perturb and exude),
@@ -107,12 +108,15 @@
 // patches' Polyhedra to the end of exude. Both runs are children as above.
 // The figures, by the same code for both (fill_materials): per input the
 // whole mesh (vertices, tets, volume, radius ratio min and mean, min
-// dihedral, slivers below 0.25, check_mesh problems), and per material its
-// tets (vtm's tet_refs, CGAL's subdomain index) measured with tet_shape, its
-// volume against its region's in the input (the divergence theorem over
-// the complex's triangles, counted for the label behind and against the one
-// in front), and the check_mesh problems of its sub-mesh (its tets alone:
-// every material's boundary must be a closed 2-manifold); then the vtm/CGAL
+// dihedral, slivers below 0.25, and the problems check_mesh finds in the
+// mesh with its tet_refs: every material's own boundary must be a closed
+// 2-manifold; vtm's mesh is checked as it comes, its triangles the boundary
+// and interfaces with their refs, CGAL's has tets and labels only), and per
+// material its tets (vtm's tet_refs, CGAL's subdomain index) measured with
+// tet_shape, its volume against its region's in the input (the divergence
+// theorem over the complex's triangles, counted for the label behind and
+// against the one in front), and the check_mesh problems of its sub-mesh
+// (its tets alone); then the vtm/CGAL
 // ratios of tets, radius ratio min and mean and min dihedral per row, of
 // time per input, and a summary.
 //
@@ -481,9 +485,7 @@ void run_vtm_materials(const MaterialInput& in, size_t n, double gradation,
   const vtm::TetMesh mesh = vtm::mesh(in.surfaces, o, &info);
   stop(m, r);
   record_info(info, r);
-  std::vector<int> labels = mesh.tet_refs;
-  if (labels.empty()) labels.assign(mesh.num_tets(), 1);
-  fill_materials(mesh, labels, int(in.surfaces.size()), boundary, r);
+  fill_materials(mesh, int(in.surfaces.size()), boundary, r);
 }
 
 struct MaterialSummary {
@@ -591,26 +593,18 @@ void print_material_input(const MaterialInput& in, const MaterialSummary& s, con
                    in.cgal_angle > 0 ? "detect_features(20)" : "detect_borders()");
 }
 
-// Over the materials: the worst rr min, dihedral min, |volume error| and
-// the materials' problems.
-struct Worst {
-  double rr_min = 1e300, dih_min = 1e300, vol_err = 0, problems = 0;
-};
-Worst worst_material(const MaterialRun& r, const std::vector<double>& volumes) {
-  Worst w;
-  for (int l = 0; l < r.materials; ++l) {
-    w.rr_min = std::min(w.rr_min, r.mat[l].rr_min);
-    w.dih_min = std::min(w.dih_min, r.mat[l].dih_min);
-    w.vol_err = std::max(w.vol_err, std::fabs(volume_error(r.mat[l].volume, volumes[l])));
-    w.problems += r.mat[l].problems;
-  }
+// The largest |volume error| of a material, in percent.
+double worst_volume_error(const MaterialRun& r, const std::vector<double>& volumes) {
+  double w = 0;
+  for (int l = 0; l < r.materials; ++l)
+    w = std::max(w, std::fabs(volume_error(r.mat[l].volume, volumes[l])));
   return w;
 }
 
 void print_material_summary(const std::vector<MaterialSummary>& all, bool no_cgal) {
   std::printf(
       "\n== summary (whole meshes; vol err: the largest |volume error| of a material, %%; bad: "
-      "validity problems of the whole mesh + of the materials' sub-meshes)\n");
+      "check_mesh's problems with the materials)\n");
   std::printf("%-7s %-4s %7s %8s %13s %7s %5s %5s %8s %8s %8s\n", "input", "who", "verts", "tets",
               "rr min/mean", "dih min", "sliv", "bad", "vol err", "time s", "peak MB");
   auto line = [](const MaterialSummary& s, const char* who, const MaterialRun& r) {
@@ -618,26 +612,25 @@ void print_material_summary(const std::vector<MaterialSummary>& all, bool no_cga
       std::printf("%-7s %-4s FAILED: %s\n", s.name.c_str(), who, r.error);
       return;
     }
-    const Worst w = worst_material(r, s.volumes);
     std::printf("%-7s %-4s %7.0f %8.0f %6.4f/%6.4f %7.2f %5.0f %5.0f %8.3f %8.3f %8.1f\n",
                 s.name.c_str(), who, r.vertices, r.tets, r.rr_min, r.rr_mean, r.dih_min, r.slivers,
-                r.problems + w.problems, w.vol_err, r.total, r.peak_mb);
+                r.problems, worst_volume_error(r, s.volumes), r.total, r.peak_mb);
   };
   for (const MaterialSummary& s : all) {
     if (s.has_vtm) line(s, "vtm", s.vtm);
     if (s.has_cgal) line(s, "CGAL", s.cgal);
   }
   if (no_cgal) return;
-  std::printf("\n%-7s %10s %10s %10s %10s %10s %14s\n", "input", "vtm/CGAL t", "cpu", "rr min",
-              "rr mean", "dih min", "worst mat rr");
+  std::printf(
+      "\n== vtm/CGAL ratios (time, cpu; radius ratio min and mean, min dihedral of the whole mesh; "
+      "per material: the vtm/CGAL rows above)\n");
+  std::printf("%-7s %10s %10s %10s %10s %10s\n", "input", "time", "cpu", "rr min", "rr mean",
+              "dih min");
   for (const MaterialSummary& s : all)
-    if (s.has_vtm && s.has_cgal && s.vtm.ok && s.cgal.ok) {
-      const Worst wv = worst_material(s.vtm, s.volumes), wc = worst_material(s.cgal, s.volumes);
-      std::printf("%-7s %10.3f %10.3f %10.2f %10.2f %10.2f %14.2f\n", s.name.c_str(),
+    if (s.has_vtm && s.has_cgal && s.vtm.ok && s.cgal.ok)
+      std::printf("%-7s %10.3f %10.3f %10.2f %10.2f %10.2f\n", s.name.c_str(),
                   s.vtm.total / s.cgal.total, s.vtm.cpu / s.cgal.cpu, s.vtm.rr_min / s.cgal.rr_min,
-                  s.vtm.rr_mean / s.cgal.rr_mean, s.vtm.dih_min / s.cgal.dih_min,
-                  wv.rr_min / wc.rr_min);
-    }
+                  s.vtm.rr_mean / s.cgal.rr_mean, s.vtm.dih_min / s.cgal.dih_min);
 }
 
 int run_materials(const std::string& dir, const std::string& only, size_t n, double gradation,

@@ -6,6 +6,7 @@
 // namespace bench.
 #pragma once
 
+#include <malloc.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -120,6 +121,10 @@ struct Marker {
 };
 
 inline Marker start() {
+  // The memory the parent had freed before the fork is still resident in
+  // the child: without giving it back first, the run's allocations would
+  // reuse it and not show in the peak.
+  malloc_trim(0);
   reset_peak();
   Marker m;
   m.baseline_kb = std::max(0L, status_kb("VmRSS:"));

@@ -85,19 +85,21 @@ inline vtm::TetMesh sub_mesh(const vtm::TetMesh& mesh, const std::vector<int>& l
   return out;
 }
 
-// The figures of a mesh whose tet t has label labels[t] (1 .. materials):
-// the whole mesh's by fill_quality (the distance to boundary, the outer
-// boundary of the input), then per material its tets' shapes (tet_shape)
-// and the validity of its sub-mesh (check_mesh: positively oriented, its
-// boundary a closed 2-manifold).
-inline void fill_materials(const vtm::TetMesh& mesh, const std::vector<int>& labels, int materials,
-                           const vtm::Surface& boundary, MaterialRun& r) {
+// The figures of a mesh whose tet t is of material mesh.tet_refs[t] (1 ..
+// materials; all 1 when empty): the whole mesh's by fill_quality on the mesh
+// as given (its validity is check_mesh's: with several materials every
+// material's own boundary a closed 2-manifold, and mesh.triangles, when
+// given, the boundary and the interfaces with their refs; the distance from
+// its boundary to `boundary`, the outer boundary of the input), then per
+// material its tets' shapes (tet_shape) and the validity of its sub-mesh
+// alone (check_mesh).
+inline void fill_materials(const vtm::TetMesh& mesh, int materials, const vtm::Surface& boundary,
+                           MaterialRun& r) {
   if (materials > kMaxBenchMaterials) throw std::runtime_error("too many materials for the bench");
+  std::vector<int> labels = mesh.tet_refs;
+  if (labels.empty()) labels.assign(mesh.num_tets(), 1);
   if (labels.size() != mesh.num_tets()) throw std::runtime_error("one label per tet expected");
-  vtm::TetMesh whole;
-  whole.points = mesh.points;
-  whole.tets = mesh.tets;
-  fill_quality(whole, boundary, r);
+  fill_quality(mesh, boundary, r);
   r.materials = materials;
   for (int l = 0; l < materials; ++l) {
     r.mat[l] = MaterialFigures();
@@ -251,8 +253,9 @@ inline void run_cgal_materials(const vtm::MaterialComplex& mc, double feature_an
   optimise(c3t3, domain, r);
   stop(m, r);
   std::vector<int> labels;
-  const vtm::TetMesh mesh = to_tetmesh(c3t3, &labels);
-  fill_materials(mesh, labels, int(mc.materials.size()), complex_boundary(mc), r);
+  vtm::TetMesh mesh = to_tetmesh(c3t3, &labels);
+  mesh.tet_refs = std::move(labels);
+  fill_materials(mesh, int(mc.materials.size()), complex_boundary(mc), r);
 }
 
 // The size search on the complex.
