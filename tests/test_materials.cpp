@@ -185,6 +185,35 @@ TEST_CASE("a void removes its region") {
   }
 }
 
+TEST_CASE("an island in a void, materials listed inner first, a surface given twice") {
+  // Material 2 inside a void inside material 1: two pieces, the void empty.
+  {
+    const std::vector<vtm::Surface> materials{vtm::make_sphere(1.0, 3), vtm::make_sphere(0.4, 3)};
+    const std::vector<vtm::Surface> voids{vtm::make_sphere(0.7, 3)};
+    vtm::MeshInfo info;
+    const vtm::TetMesh m = vtm::mesh(materials, voids, options(), &info);
+    const double v1 = enclosed_volume(materials[0]) - enclosed_volume(voids[0]);
+    check_materials(m, info, {v1, enclosed_volume(materials[1])});
+    CHECK(vtm::connected_pieces(m) == 2);
+  }
+  // The inner surface first: label 1 is the inner ball, label 2 the shell.
+  {
+    const std::vector<vtm::Surface> in{vtm::make_sphere(0.5, 3), vtm::make_sphere(1.0, 3)};
+    vtm::MeshInfo info;
+    const vtm::TetMesh m = vtm::mesh(in, options(), &info);
+    const double inner = enclosed_volume(in[0]);
+    check_materials(m, info, {inner, enclosed_volume(in[1]) - inner});
+  }
+  // The same surface twice leaves the second material nothing: refused;
+  // the same surface as a material and a void leaves no material.
+  CHECK_THROWS_WITH_AS(
+      vtm::mesh({vtm::make_sphere(1.0, 2), vtm::make_sphere(1.0, 2)}, options(300)),
+      doctest::Contains("material 2 has no region of its own"), vtm::Error);
+  CHECK_THROWS_WITH_AS(
+      vtm::mesh({vtm::make_sphere(1.0, 2)}, {vtm::make_sphere(1.0, 2)}, options(300)),
+      doctest::Contains("no material is left"), vtm::Error);
+}
+
 TEST_CASE("one material is the single surface's mesh, bit for bit, labelled 1") {
   const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 48, 24);
   vtm::Options o = options(800);

@@ -17,14 +17,28 @@
 
 namespace vtm {
 
+namespace materials_detail {
+
+// The order in which the surfaces decide a label: the smallest enclosed
+// volume first; on a tie (the same surface twice) a void first, then the
+// input order.
+std::vector<size_t> innermost_first(const std::vector<int>& labels,
+                                    const std::vector<double>& volumes) {
+  std::vector<size_t> order(labels.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    const double va = std::fabs(volumes[a]), vb = std::fabs(volumes[b]);
+    if (va != vb) return va < vb;
+    return (labels[a] == 0) > (labels[b] == 0);
+  });
+  return order;
+}
+
+}  // namespace materials_detail
+
 void MaterialLabeler::build(const std::vector<Surface>& surfaces, const std::vector<int>& labels,
                             const std::vector<double>& volumes) {
-  std::vector<size_t> order(surfaces.size());
-  std::iota(order.begin(), order.end(), size_t(0));
-  // Smallest first; ties (equal volumes) by input order.
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return std::fabs(volumes[a]) < std::fabs(volumes[b]);
-  });
+  const std::vector<size_t> order = materials_detail::innermost_first(labels, volumes);
   trees_.assign(surfaces.size(), AabbTree());
   labels_.assign(surfaces.size(), 0);
   for (size_t i = 0; i < order.size(); ++i) {
@@ -292,11 +306,10 @@ MaterialComplex build_material_complex(const std::vector<Surface>& materials,
     }
     mc.labeler.build(surfaces, labels, volumes);
   }
-  std::vector<size_t> order(parts.size());
-  std::iota(order.begin(), order.end(), size_t(0));
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return std::fabs(parts[a].volume) < std::fabs(parts[b].volume);
-  });
+  std::vector<int> part_labels;
+  std::vector<double> part_volumes;
+  for (const Part& p : parts) part_labels.push_back(p.label), part_volumes.push_back(p.volume);
+  const std::vector<size_t> order = innermost_first(part_labels, part_volumes);
   std::vector<AabbTree> trees(parts.size());
   for (size_t i = 0; i < parts.size(); ++i) trees[i].build(parts[i].surface);
 
@@ -402,6 +415,12 @@ MaterialComplex build_material_complex(const std::vector<Surface>& materials,
       ++fr.interface_triangles;
     }
   }
+  for (const MaterialInfo& m : mc.materials)
+    if (m.boundary_triangles + m.interface_triangles == 0)
+      throw Error(Error::Code::BadInput,
+                  format("material %d has no region of its own: other surfaces or voids cover "
+                         "all of it (the same surface twice?)",
+                         m.label));
   return mc;
 }
 
