@@ -41,10 +41,16 @@ void MaterialLabeler::build(const std::vector<Surface>& surfaces, const std::vec
   const std::vector<size_t> order = materials_detail::innermost_first(labels, volumes);
   trees_.assign(surfaces.size(), AabbTree());
   labels_.assign(surfaces.size(), 0);
+  position_.assign(surfaces.size(), 0);
   for (size_t i = 0; i < order.size(); ++i) {
     trees_[i].build(surfaces[order[i]]);
     labels_[i] = labels[order[i]];
+    position_[order[i]] = i;
   }
+}
+
+bool MaterialLabeler::inside_surface(size_t i, const double p[3]) const {
+  return inside(trees_[position_[i]], p);
 }
 
 int MaterialLabeler::label(const double p[3]) const {
@@ -294,24 +300,20 @@ MaterialComplex build_material_complex(const std::vector<Surface>& materials,
   }
   refuse_crossings(P, entries, parts, threads);
 
-  // The labeler: every surface, smallest first.
-  {
-    std::vector<Surface> surfaces;
-    std::vector<int> labels;
-    std::vector<double> volumes;
-    for (const Part& p : parts) {
-      surfaces.push_back(p.surface);
-      labels.push_back(p.label);
-      volumes.push_back(p.volume);
-    }
-    mc.labeler.build(surfaces, labels, volumes);
-  }
+  // The labeler: every surface, smallest first; its trees answer the
+  // inside tests below too.
   std::vector<int> part_labels;
   std::vector<double> part_volumes;
-  for (const Part& p : parts) part_labels.push_back(p.label), part_volumes.push_back(p.volume);
+  {
+    std::vector<Surface> surfaces;
+    for (const Part& p : parts) {
+      surfaces.push_back(p.surface);
+      part_labels.push_back(p.label);
+      part_volumes.push_back(p.volume);
+    }
+    mc.labeler.build(surfaces, part_labels, part_volumes);
+  }
   const std::vector<size_t> order = innermost_first(part_labels, part_volumes);
-  std::vector<AabbTree> trees(parts.size());
-  for (size_t i = 0; i < parts.size(); ++i) trees[i].build(parts[i].surface);
 
   // Where each triangle is for each surface: on it (its normal pointing
   // away from the surface's inside, as check_surface orients it), inside
@@ -327,7 +329,8 @@ MaterialComplex build_material_complex(const std::vector<Surface>& materials,
                    for (int k = 0; k < 3; ++k)
                      c[k] = (P[3 * en.v[0] + k] + P[3 * en.v[1] + k] + P[3 * en.v[2] + k]) / 3;
                    uint8_t* w = &where[e * np];
-                   for (size_t i = 0; i < np; ++i) w[i] = inside(trees[i], c) ? kIn : kOut;
+                   for (size_t i = 0; i < np; ++i)
+                     w[i] = mc.labeler.inside_surface(i, c) ? kIn : kOut;
                    for (const Occurrence& o : en.at)
                      w[o.part] = o.reversed ? kOnAgainst : kOnFacing;
                  }

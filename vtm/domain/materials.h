@@ -32,11 +32,14 @@ class MaterialLabeler {
   void build(const std::vector<Surface>& surfaces, const std::vector<int>& labels,
              const std::vector<double>& volumes);
   int label(const double p[3]) const;
+  // Is p inside surface i (in the order given to build)?
+  bool inside_surface(size_t i, const double p[3]) const;
   size_t num_surfaces() const { return trees_.size(); }
 
  private:
   std::vector<AabbTree> trees_;  // smallest volume first
   std::vector<int> labels_;
+  std::vector<size_t> position_;  // surface i's tree: trees_[position_[i]]
 };
 
 struct MaterialComplex {

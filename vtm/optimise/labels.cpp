@@ -106,6 +106,7 @@ Groups groups_around(const TetGraph& g, const std::vector<int>& label, uint32_t 
 size_t fans_around(const TetGraph& g, const std::vector<int>& label, uint32_t a, uint32_t b,
                    int m) {
   std::vector<std::pair<uint32_t, uint32_t>> links;
+  size_t edge_faces = 0;
   for (uint32_t i = g.star_first[a]; i < g.star_first[a + 1]; ++i) {
     const uint32_t t = g.star[i];
     if (label[t] != m || (b != kNoNeighbour && !g.has(t, b))) continue;
@@ -114,16 +115,17 @@ size_t fans_around(const TetGraph& g, const std::vector<int>& label, uint32_t a,
       if (q[k] == a || q[k] == b) continue;
       const uint32_t u = g.neighbour[4 * size_t(t) + size_t(k)];
       if (u != kNoNeighbour && label[u] == m) continue;
+      if (b != kNoNeighbour) {  // an edge: its boundary faces, two per fan
+        ++edge_faces;
+        continue;
+      }
       uint32_t other[2], n = 0;
       for (int j = 0; j < 4; ++j)
-        if (j != k && q[j] != a && q[j] != b) other[n++] = q[j];
-      if (b == kNoNeighbour)
-        links.emplace_back(other[0], other[1]);
-      else
-        links.emplace_back(other[0], other[0]);  // an edge's boundary faces: one each
+        if (j != k && q[j] != a) other[n++] = q[j];
+      links.emplace_back(other[0], other[1]);
     }
   }
-  if (b != kNoNeighbour) return links.size() / 2;  // 2 per fan (a manifold edge has 2 faces)
+  if (b != kNoNeighbour) return edge_faces / 2;
   std::map<uint32_t, uint32_t> root;
   std::function<uint32_t(uint32_t)> find = [&](uint32_t x) {
     auto it = root.find(x);
@@ -276,7 +278,6 @@ LabelStats label_materials(TetMesh& mesh, const MaterialLabeler& labeler, int th
           ++stats.vertices_repaired;
       }
     }
-    stats.left = found;
     if (found == 0) break;
   }
   mesh.tet_refs = std::move(label);

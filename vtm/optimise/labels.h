@@ -31,7 +31,6 @@ struct LabelStats {
   size_t by_neighbours = 0;  // tets whose centroid was outside every material
   size_t relabelled = 0;     // tets relabelled to repair the sub-meshes
   size_t edges_repaired = 0, vertices_repaired = 0;
-  size_t left = 0;  // pinched edges and vertices still there after the rounds
 };
 
 // Inputs:  mesh     a valid mesh of the domain (tets positively oriented,
