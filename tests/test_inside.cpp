@@ -357,3 +357,78 @@ TEST_CASE("AabbTree: closest point, box and line queries against brute force") {
   CHECK(empty.closest(p).triangle == vtm::AabbTree::kNone);
   CHECK(!vtm::inside(empty, p));
 }
+
+// The whole cells (build_inside_cells) must not change a single answer:
+// against the plain ray on points everywhere, on the surface (vertices,
+// edge midpoints, centroids), a hair off it, and on the cells' own corners
+// and faces, at several cell densities.
+TEST_CASE("inside with whole cells: the same answers as the ray alone") {
+  vtm::Surface octahedron;
+  octahedron.points = {8, 32, 32, 56, 32, 32, 32, 8, 32, 32, 56, 32, 32, 32, 8, 32, 32, 56};
+  octahedron.triangles = {1, 3, 5, 3, 0, 5, 0, 2, 5, 2, 1, 5, 3, 1, 4, 0, 3, 4, 2, 0, 4, 1, 2, 4};
+  const std::vector<vtm::Surface> shapes = {
+      vtm::merge_surfaces({vtm::make_sphere(1.0, 3), vtm::flipped(vtm::make_sphere(0.5, 2))}),
+      vtm::make_torus(1.0, 0.3, 48, 16),
+      vtm::merge_surfaces({box(4, 4, 4, 40, 40, 40, 9),
+                           vtm::flipped(box(12, 12, 12, 28, 28, 28, 4)),
+                           box(44, 8, 20, 60, 56, 36, 4)}),
+      subdivided(subdivided(octahedron))};
+  std::mt19937_64 rng(7);
+  for (size_t shape = 0; shape < shapes.size(); ++shape) {
+    vtm::Surface s = shapes[shape];
+    vtm::check_surface(s);
+    const vtm::AabbTree plain(s);
+    for (double density : {1.0, 8.0, 64.0}) {
+      CAPTURE(shape);
+      CAPTURE(density);
+      vtm::AabbTree tree(s);
+      vtm::build_inside_cells(tree, density);
+      const vtm::InsideCells& c = tree.inside_cells();
+      REQUIRE(!c.side.empty());
+      size_t whole = 0, exits = 0, mixed = 0;
+      for (size_t i = 0; i < c.side.size(); ++i) {
+        whole += c.side[i] != vtm::InsideCells::kMixed;
+        mixed += c.side[i] == vtm::InsideCells::kMixed;
+        exits += c.side[i] == vtm::InsideCells::kMixed && c.exit[i] != 0;
+      }
+      CHECK(whole > 0);
+      CHECK(exits > mixed / 2);  // most mixed cells reach a whole one
+      std::vector<std::array<double, 3>> points;
+      const double* lo = plain.lo();
+      const double* hi = plain.hi();
+      std::uniform_real_distribution<double> unit(-0.1, 1.1);
+      for (int i = 0; i < 20000; ++i)
+        points.push_back({lo[0] + unit(rng) * (hi[0] - lo[0]), lo[1] + unit(rng) * (hi[1] - lo[1]),
+                          lo[2] + unit(rng) * (hi[2] - lo[2])});
+      for (size_t t = 0; t < s.num_triangles(); ++t) {
+        const double* a = &s.points[3 * s.triangles[3 * t]];
+        const double* b = &s.points[3 * s.triangles[3 * t + 1]];
+        const double* d = &s.points[3 * s.triangles[3 * t + 2]];
+        points.push_back({a[0], a[1], a[2]});
+        points.push_back({(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2});
+        const std::array<double, 3> g = {(a[0] + b[0] + d[0]) / 3, (a[1] + b[1] + d[1]) / 3,
+                                         (a[2] + b[2] + d[2]) / 3};
+        points.push_back(g);
+        for (double off : {1e-9, 0.3 * c.h, 1.5 * c.h})
+          for (int k = 0; k < 3; ++k)
+            for (double sign : {-1.0, 1.0}) {
+              std::array<double, 3> q = g;
+              q[size_t(k)] += sign * off;
+              points.push_back(q);
+            }
+      }
+      for (int k = 0; k < c.n[2]; k += 3)  // cell corners and face centres
+        for (int j = 0; j < c.n[1]; j += 2)
+          for (int i = 0; i < c.n[0]; ++i) {
+            const double x = c.origin[0] + i * c.h, y = c.origin[1] + j * c.h,
+                         z = c.origin[2] + k * c.h;
+            points.push_back({x, y, z});
+            points.push_back({x + 0.5 * c.h, y + 0.5 * c.h, z});
+          }
+      size_t differ = 0;
+      for (const auto& p : points)
+        differ += vtm::inside(tree, p.data()) != vtm::inside_detail::inside_by_ray(plain, p.data());
+      CHECK(differ == 0);
+    }
+  }
+}

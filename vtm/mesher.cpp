@@ -352,6 +352,7 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   poll(cancel);
   d.tree.build(d.surface);
   d.tree.set_winding(d.winding.get());
+  if (!d.winding) build_inside_cells(d.tree);  // a winding number is not constant in a cell
   finish_domain(options, info, with_lfs, cancel, d);
   return d;
 }
@@ -373,6 +374,7 @@ Domain prepare_material_domain(const std::vector<Surface>& materials,
   auto outer = std::make_shared<AabbTree>();
   outer->build(d.surface.points.data(), d.surface.num_vertices(), d.surface.triangles.data(),
                mc->boundary_triangles);
+  build_inside_cells(*outer);
   d.tree.build(d.surface);
   d.tree.set_inside_tree(outer.get());
   d.outer = std::move(outer);

@@ -99,6 +99,7 @@ void AabbTree::build(const double* points, size_t num_points, const uint32_t* tr
   pts_.clear();
   tri_id_.clear();
   slot_of_.clear();
+  cells_ = InsideCells();
   root_ = 0;
   if (num_triangles == 0) return;
   if (num_triangles >= (size_t(1) << 28))

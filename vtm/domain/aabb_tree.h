@@ -15,8 +15,10 @@
 // Queries are const and allocate nothing on the heap: safe from many threads.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "../../vtm.h"
@@ -24,6 +26,39 @@
 namespace vtm {
 
 class WindingNumber;
+
+// A uniform grid over a closed surface's box, for inside() (inside.h). A
+// cell that no triangle box meets is whole: inside (1) or outside (0) as a
+// whole, and a point in it is off the surface, so its exact answer is the
+// cell's. The other cells are mixed (2); a point in one is decided by a
+// short axis ray to the nearest whole cell along that axis (exit), instead
+// of a ray across the whole surface. Built by build_inside_cells; empty by
+// default.
+struct InsideCells {
+  static constexpr uint8_t kOutside = 0, kInside = 1, kMixed = 2;
+  static constexpr size_t kNoCell = ~size_t(0);
+  static constexpr int kMaxExitSteps = 8;
+  double origin[3] = {0, 0, 0};
+  double h = 0, inv_h = 0;
+  int n[3] = {0, 0, 0};
+  std::vector<uint8_t> side;  // per cell, x fastest
+  // Per mixed cell, its exit: 0 for none, else 1 + direction + 6 (steps - 1),
+  // direction 2 axis + (0 for -, 1 for +), the whole cell steps cells away.
+  std::vector<uint8_t> exit;
+
+  // The cell holding p, kNoCell outside the grid or when there is none.
+  size_t cell_of(const double p[3], int ijk[3]) const {
+    if (side.empty()) return kNoCell;
+    size_t index = 0;
+    for (int k = 2; k >= 0; --k) {
+      const double u = std::floor((p[k] - origin[k]) * inv_h);
+      if (!(u >= 0 && u < double(n[k]))) return kNoCell;  // NaN too
+      ijk[k] = int(u);
+      index = index * size_t(n[k]) + size_t(u);
+    }
+    return index;
+  }
+};
 
 class AabbTree {
  public:
@@ -89,6 +124,10 @@ class AabbTree {
   // tree when it is set (not owned; null by default, kept by build()).
   void set_inside_tree(const AabbTree* t) { inside_tree_ = t; }
   const AabbTree* inside_tree() const { return inside_tree_; }
+  // The whole cells that spare inside() its ray (see InsideCells; cleared
+  // by build()).
+  void set_inside_cells(InsideCells cells) { cells_ = std::move(cells); }
+  const InsideCells& inside_cells() const { return cells_; }
 
  private:
   // Internal node: the boxes of child 0 and child 1, and their references.
@@ -116,6 +155,7 @@ class AabbTree {
   std::vector<uint32_t> slot_of_;  // original triangle -> slot
   const WindingNumber* winding_ = nullptr;
   const AabbTree* inside_tree_ = nullptr;
+  InsideCells cells_;
   int32_t root_ = 0;
   double root_lo_[3] = {0, 0, 0}, root_hi_[3] = {0, 0, 0};
 };

@@ -68,6 +68,41 @@ bool inside(const AabbTree& tree, const double p[3]) {
   if (tree.winding()) return tree.winding()->inside(p);
   if (tree.inside_tree()) return inside(*tree.inside_tree(), p);
   if (tree.empty()) return false;
+  const InsideCells& cells = tree.inside_cells();
+  int ijk[3];
+  const size_t cell = cells.cell_of(p, ijk);
+  if (cell == InsideCells::kNoCell) return inside_detail::inside_by_ray(tree, p);
+  if (cells.side[cell] != InsideCells::kMixed) return cells.side[cell] == InsideCells::kInside;
+  const int exit = cells.exit[cell];
+  if (exit == 0) return inside_detail::inside_by_ray(tree, p);
+  // The ray from p stopped at the face of the whole cell `steps` cells
+  // away: the parity of its crossings up to there, from the whole cell's
+  // side. No triangle box meets that cell (nor a margin around it), so the
+  // crossings of the ray that the segment's triangle boxes give all lie on
+  // the segment, and the rest of the ray crosses as it would from the cell.
+  const int direction = (exit - 1) % 6, steps = (exit - 1) / 6 + 1;
+  const int axis = direction / 2, dir = direction % 2 ? 1 : -1;
+  size_t stride = 1;
+  for (int k = 0; k < axis; ++k) stride *= size_t(cells.n[k]);
+  const size_t whole_cell = dir > 0 ? cell + size_t(steps) * stride : cell - size_t(steps) * stride;
+  // The whole cell's face toward p.
+  const int whole = ijk[axis] + dir * steps;
+  const double face = cells.origin[axis] + double(dir > 0 ? whole : whole + 1) * cells.h;
+  bool odd = cells.side[whole_cell] == InsideCells::kInside;
+  tree.for_each_on_line(axis, p, dir > 0 ? p[axis] : face, dir > 0 ? face : p[axis],
+                        [&](uint32_t, const double* pts) {
+                          const int s = inside_detail::line_crossing(pts, p, axis);
+                          if (s == 0) return;
+                          const int side = inside_detail::side_perturbed(pts, p);
+                          if ((dir > 0) == (side == -s)) odd = !odd;
+                        });
+  return odd;
+}
+
+namespace inside_detail {
+
+bool inside_by_ray(const AabbTree& tree, const double p[3]) {
+  if (tree.empty()) return false;
   const double* lo = tree.lo();
   const double* hi = tree.hi();
   for (int k = 0; k < 3; ++k)
@@ -83,6 +118,110 @@ bool inside(const AabbTree& tree, const double p[3]) {
   bool odd = false;
   for_each_ray_crossing(tree, p, axis, dir, [&](uint32_t, const double*) { odd = !odd; });
   return odd;
+}
+
+}  // namespace inside_detail
+
+void build_inside_cells(AabbTree& tree, double cells_per_triangle) {
+  tree.set_inside_cells(InsideCells());
+  if (tree.empty() || tree.winding() || tree.inside_tree()) return;
+  const double* lo = tree.lo();
+  const double* hi = tree.hi();
+  // Cubic cells over the box grown by one cell, about the wanted count.
+  double extent[3], volume = 1, largest = 0;
+  for (int k = 0; k < 3; ++k) {
+    extent[k] = hi[k] - lo[k];
+    largest = std::max({largest, std::abs(lo[k]), std::abs(hi[k])});
+  }
+  const double diag =
+      std::sqrt(extent[0] * extent[0] + extent[1] * extent[1] + extent[2] * extent[2]);
+  if (!(diag > 0) || !std::isfinite(diag)) return;
+  for (int k = 0; k < 3; ++k) volume *= std::max(extent[k], 1e-3 * diag);
+  const double wanted = std::min(
+      std::max(cells_per_triangle * double(tree.num_triangles()), 4096.0), double(size_t(1) << 25));
+  const double h = std::cbrt(volume / wanted);
+  InsideCells c;
+  c.h = h;
+  c.inv_h = 1 / h;
+  size_t total = 1;
+  for (int k = 0; k < 3; ++k) {
+    c.origin[k] = lo[k] - h;
+    c.n[k] = int(std::ceil(extent[k] / h)) + 2;
+    total *= size_t(c.n[k]);
+  }
+  if (total > (size_t(1) << 26)) return;  // a needle: a few cells along its thin axes
+  c.side.assign(total, 0xff);             // 0xff: whole, not yet decided
+  const auto index = [&c](int i, int j, int k) {
+    return (size_t(k) * size_t(c.n[1]) + size_t(j)) * size_t(c.n[0]) + size_t(i);
+  };
+  // Mixed: every cell a triangle's box meets, the box grown by a margin
+  // over the rounding of the cell index of a point (side_of), so that a
+  // point is never read from a whole cell it is not in up to that rounding.
+  const double margin = 1e-3 * h + 1e-12 * largest;
+  for (uint32_t t = 0; t < tree.num_triangles(); ++t) {
+    const double* x = tree.triangle_points(t);
+    int a[3], b[3];
+    for (int k = 0; k < 3; ++k) {
+      const double tlo = std::min({x[k], x[3 + k], x[6 + k]}) - margin;
+      const double thi = std::max({x[k], x[3 + k], x[6 + k]}) + margin;
+      a[k] = std::max(0, int(std::floor((tlo - c.origin[k]) * c.inv_h)));
+      b[k] = std::min(c.n[k] - 1, int(std::floor((thi - c.origin[k]) * c.inv_h)));
+    }
+    for (int k = a[2]; k <= b[2]; ++k)
+      for (int j = a[1]; j <= b[1]; ++j)
+        for (int i = a[0]; i <= b[0]; ++i) c.side[index(i, j, k)] = InsideCells::kMixed;
+  }
+  // The whole cells by regions joined through faces, each decided by one
+  // exact query at the centre of its first cell.
+  std::vector<size_t> queue;
+  for (size_t start = 0; start < total; ++start) {
+    if (c.side[start] != 0xff) continue;
+    const int si = int(start % size_t(c.n[0])), sj = int(start / size_t(c.n[0]) % size_t(c.n[1])),
+              sk = int(start / (size_t(c.n[0]) * size_t(c.n[1])));
+    const double centre[3] = {c.origin[0] + (si + 0.5) * h, c.origin[1] + (sj + 0.5) * h,
+                              c.origin[2] + (sk + 0.5) * h};
+    const uint8_t value = inside_detail::inside_by_ray(tree, centre) ? 1 : 0;
+    c.side[start] = value;
+    queue.assign(1, start);
+    while (!queue.empty()) {
+      const size_t at = queue.back();
+      queue.pop_back();
+      const int i = int(at % size_t(c.n[0])), j = int(at / size_t(c.n[0]) % size_t(c.n[1])),
+                k = int(at / (size_t(c.n[0]) * size_t(c.n[1])));
+      const int step[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+      for (const auto& d : step) {
+        const int ii = i + d[0], jj = j + d[1], kk = k + d[2];
+        if (ii < 0 || jj < 0 || kk < 0 || ii >= c.n[0] || jj >= c.n[1] || kk >= c.n[2]) continue;
+        const size_t next = index(ii, jj, kk);
+        if (c.side[next] != 0xff) continue;
+        c.side[next] = value;
+        queue.push_back(next);
+      }
+    }
+  }
+  // Each mixed cell's exit: the nearest whole cell along an axis, within
+  // kMaxExitSteps cells (the first direction in the order -x, +x, -y, ...
+  // on a tie).
+  c.exit.assign(total, 0);
+  for (int k = 0; k < c.n[2]; ++k)
+    for (int j = 0; j < c.n[1]; ++j)
+      for (int i = 0; i < c.n[0]; ++i) {
+        const size_t at = index(i, j, k);
+        if (c.side[at] != InsideCells::kMixed) continue;
+        const int here[3] = {i, j, k};
+        int best = 0;
+        for (int steps = 1; steps <= InsideCells::kMaxExitSteps && best == 0; ++steps)
+          for (int direction = 0; direction < 6 && best == 0; ++direction) {
+            int there[3] = {i, j, k};
+            const int axis = direction / 2;
+            there[axis] = here[axis] + (direction % 2 ? steps : -steps);
+            if (there[axis] < 0 || there[axis] >= c.n[axis]) continue;
+            if (c.side[index(there[0], there[1], there[2])] != InsideCells::kMixed)
+              best = 1 + direction + 6 * (steps - 1);
+          }
+        c.exit[at] = uint8_t(best);
+      }
+  tree.set_inside_cells(std::move(c));
 }
 
 void inside_line(const AabbTree& tree, int axis, const double p[3], const double* t, size_t n,

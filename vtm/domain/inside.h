@@ -54,6 +54,13 @@ bool inside(const AabbTree& tree, const double p[3]);
 void inside_line(const AabbTree& tree, int axis, const double p[3], const double* t, size_t n,
                  uint8_t* out);
 
+// Builds the tree's InsideCells (aabb_tree.h), which make inside() answer
+// without a ray for points in a cell no triangle box meets: about
+// cells_per_triangle cells per triangle (at most 2^25 cells, a byte each).
+// Whole cells joined by a face are one region, decided by one exact query.
+// inside() gives the same answers with or without them. Not for a tree
+// with a winding number, which is not constant off its triangles.
+void build_inside_cells(AabbTree& tree, double cells_per_triangle = 8);
 // Distance to the surface, negative inside the domain.
 double signed_distance(const AabbTree& tree, const double p[3]);
 
@@ -66,6 +73,9 @@ int line_crossing(const double* tri, const double* q, int axis);
 // Sign of orient3d(a, b, c, q + delta) for triangle tri; never 0 for a
 // non-degenerate triangle.
 int side_perturbed(const double* tri, const double* q);
+// inside() by the ray alone (a tree without winding or inside tree),
+// whatever the cells say.
+bool inside_by_ray(const AabbTree& tree, const double p[3]);
 
 }  // namespace inside_detail
 
