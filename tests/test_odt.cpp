@@ -1,6 +1,6 @@
 // The optimiser's phases (vtm/optimise/odt_state.h) on small hand-made
 // configurations: Eq. 8 targets of known stars, CCVT centroids of known
-// samples, the sample owners' walks and slack, the capture threshold,
+// samples, the sample owners' walks (slack, safe radius), the capture threshold,
 // corner pinning, the boundary blend and the circumcenter guard.
 #include <doctest/doctest.h>
 
@@ -151,7 +151,9 @@ TEST_CASE("CCVT on creases: the crease samples' centroid wins, their distinct ed
   check_point(p, 0, 0, 1.75);  // (2 * 1 + 1 * 2 + 1 * 3) / 4, not the surface sample
 }
 
-TEST_CASE("sample owners: walks from given owners, none while the slack lasts") {
+TEST_CASE(
+    "sample owners: walks from given owners, none while the slack lasts or within the safe "
+    "radius") {
   Run r(corner_tet(10));
   r.boundary.surface_points = {1, 0, 0, 0, 2, 0, 9, 1, 0};
   r.boundary.surface_weights = {1, 1, 1};
@@ -167,11 +169,19 @@ TEST_CASE("sample owners: walks from given owners, none while the slack lasts") 
   CHECK(s.owner == std::vector<uint32_t>{0, 0, 1});
   // Vertex 1 comes from (10, 0, 0) to (1.2, 0, 0), next to the first
   // sample: a move larger than every sample's slack (half its owner's lead:
-  // 4, 3 and about 3.8), so all walk, and the first changes hands.
+  // 4, 3 and about 3.8), and no sample within its owner's safe radius, so
+  // all walk, and the first changes hands.
   r.points[3] = 1.2;
   s.step[1] = 8.8;
   it = run_to_sums(s, 3);
   CHECK(it.walks == 3);
+  CHECK(s.owner == std::vector<uint32_t>{1, 0, 1});
+  // Vertices 2 and 3 said to move a lot (they stay): no slack holds, but
+  // the first sample, 0.2 from vertex 1 whose nearest neighbour is 1.2
+  // away, lies within half that distance (its safe radius): no walk.
+  s.step[2] = s.step[3] = 100;
+  it = run_to_sums(s, 4);
+  CHECK(it.walks == 2);
   CHECK(s.owner == std::vector<uint32_t>{1, 0, 1});
 }
 

@@ -587,8 +587,13 @@ OdtBoundary boundary_quadrature(const MeshContext& c, double edge_scale, size_t 
       for (int k = 0; k < 3; ++k)
         crease_segments[6 * e + 3 * size_t(end) + size_t(k)] =
             surface.points[3 * size_t(features.edges[2 * e + size_t(end)]) + size_t(k)];
+  // The sizing grid may be read from several threads; a user's sizing
+  // function is called from one (see OdtOptions::mu_thread_safe).
   return make_odt_boundary(quadrature, c.mu, c.domain.tree, std::move(crease_segments), normals,
-                           cancel);
+                           cancel,
+                           c.options.sizing        ? 1u
+                           : c.options.threads > 0 ? unsigned(c.options.threads)
+                                                   : engine_threads());
 }
 
 // The optimisation's state from stage to stage and into the extraction.

@@ -89,11 +89,20 @@ class ManifoldRepair {
     return true;
   }
 
+  // Are the tets of ring_ all kept or all dropped? Then they form one group
+  // around the vertex and one run around each of its edges: nothing to fix
+  // (most vertices, those away from the boundary).
+  bool uniform_ring() const {
+    for (uint32_t t : ring_)
+      if (keep_[t] != keep_[ring_[0]]) return false;
+    return true;
+  }
+
   // Around vertex v, the kept tets and the others must each form one group
   // connected through facets at v.
   bool fix_vertex(uint32_t v) {
     dt_.tets_around_vertex(v, ring_);
-    if (ring_.empty()) return false;
+    if (ring_.empty() || uniform_ring()) return false;
     label_.assign(ring_.size(), -1);
     std::vector<std::vector<uint32_t>> groups;
     for (size_t i = 0; i < ring_.size(); ++i) {
@@ -127,6 +136,7 @@ class ManifoldRepair {
   // each in the cyclic order.
   bool fix_edges(uint32_t v) {
     dt_.tets_around_vertex(v, ring_);
+    if (uniform_ring()) return false;  // no tet of the ring has a neighbour of the other state
     std::vector<uint32_t> others;
     for (uint32_t t : ring_) {
       bool mixed = false;

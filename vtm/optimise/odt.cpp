@@ -285,7 +285,8 @@ OdtState::OdtState(std::vector<double>& points, const OdtBoundary& boundary,
       next(3 * n),
       move(n),
       step(n),
-      near_step(n) {
+      near_step(n),
+      safe2(n) {
   if (start_owners)
     for (size_t i = 0; i < owner.size(); ++i)
       owner[i] = std::min<uint32_t>((*given_owners)[i], uint32_t(n - 1));
@@ -349,12 +350,22 @@ void triangulate(OdtState& s, OdtIteration& it) {
 // its new Delaunay neighbours', relocations included): it bounds how fast
 // the lead of a sample's owner over the second nearest vertex can shrink
 // (see assign_sample_owners). Rounded up, as the slack is rounded down.
+// Also each vertex's safe radius, squared: half the distance to its nearest
+// neighbour (the nearest of all vertices is a Delaunay neighbour). A sample
+// that near a vertex is nearer to it than to any other (triangle
+// inequality): it is still the sample's owner, exactly, with no walk.
 void bound_nearby_moves(OdtState& s) {
+  const double* x = s.points.data();
   for (size_t v = 0; v < s.n; ++v) {
     float m = float(s.step[v]);
-    for (uint32_t i = s.graph.start[v]; i < s.graph.start[v + 1]; ++i)
-      m = std::max(m, float(s.step[s.graph.adj[i]]));
+    double nearest2 = INFINITY;
+    for (uint32_t i = s.graph.start[v]; i < s.graph.start[v + 1]; ++i) {
+      const uint32_t u = s.graph.adj[i];
+      m = std::max(m, float(s.step[u]));
+      nearest2 = std::min(nearest2, distance2(x + 3 * v, x + 3 * size_t(u)));
+    }
     s.near_step[v] = m * (1 + 1e-6f);
+    s.safe2[v] = 0.25 * nearest2 * (1 - 1e-9);  // below the rounding of the distances
   }
 }
 
@@ -365,12 +376,18 @@ const double* sample_point(const OdtBoundary& b, size_t i) {
 }
 
 // Walks sample i (at p) to its nearest vertex, unless its slack says its
-// owner cannot have changed; the slack is then half the owner's lead over
-// the second nearest vertex. Returns whether it walked.
+// owner cannot have changed, or it lies within its owner's safe radius;
+// the slack is then half the owner's lead over the second nearest vertex.
+// Returns whether it walked.
 bool update_owner(OdtState& s, size_t i, const double* p) {
-  if (s.iteration > 1 && s.slack[i] > 0) {
-    s.slack[i] -= s.near_step[s.owner[i]];
-    if (s.slack[i] > 0) return false;
+  if (s.iteration > 1) {
+    const uint32_t o = s.owner[i];
+    if (s.slack[i] > 0) {
+      s.slack[i] -= s.near_step[o];
+      if (s.slack[i] > 0) return false;
+    }
+    // Kept without a walk, the slack is left as it is: a lower bound still.
+    if (distance2(&s.points[3 * size_t(o)], p) < s.safe2[o]) return false;
   }
   double second2 = INFINITY;
   s.owner[i] = walk_to_nearest(s.graph, s.points.data(), p, s.owner[i], &second2);
@@ -389,7 +406,10 @@ bool update_owner(OdtState& s, size_t i, const double* p) {
 // graph, as vertices move little between iterations. A sample whose owner
 // led the second nearest vertex by more than twice the moves made since is
 // still its owner: no walk (slack = half that lead, less at each iteration
-// the largest move near the owner). A vertex that jumps (between boundary
+// the largest move near the owner); so is one within its owner's safe
+// radius (see bound_nearby_moves), the more so as the vertices settle
+// (bunny00 at 49K: 0.5M walks per iteration instead of 1.2M of its 1.34M
+// samples, and 0.23M instead of 0.52M at the last). A vertex that jumps (between boundary
 // and interior, or relocated) thus makes the samples of its new neighbours
 // and its own walk. (A sample that a vertex farther away takes keeps its
 // old owner until its slack runs out: a rare, bounded error of the
@@ -892,7 +912,8 @@ void finish_iteration(OdtState& s, OdtIteration& it) {
 
 OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, const AabbTree& tree,
                               std::vector<double> crease_segments,
-                              const std::vector<float>& triangle_normals, const Canceller* cancel) {
+                              const std::vector<float>& triangle_normals, const Canceller* cancel,
+                              unsigned threads) {
   OdtBoundary b;
   b.crease_segments = std::move(crease_segments);
   if (!b.crease_segments.empty()) b.crease_elements = q.crease.elements;
@@ -900,16 +921,19 @@ OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, con
   b.surface_points = q.surface.points;
   b.surface_weights.resize(q.surface.size());
   b.surface_areas.resize(q.surface.size());
-  for (size_t i = 0; i < q.surface.size(); ++i) {
-    if ((i & 16383) == 0) poll(cancel);
-    const double m = mu(&q.surface.points[3 * i]);
-    b.surface_weights[i] = q.surface.weights[i] / (m * m * m * m);
-    b.surface_areas[i] = q.surface.weights[i] / (m * m);
-    if (!triangle_normals.empty()) {
-      const float* t = &triangle_normals[3 * size_t(q.surface.elements[i])];
-      b.surface_normals.insert(b.surface_normals.end(), t, t + 3);
+  if (!triangle_normals.empty()) b.surface_normals.resize(3 * q.surface.size());
+  parallel_for(q.surface.size(), threads, 65536, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      if ((i & 16383) == 0) poll(cancel);
+      const double m = mu(&q.surface.points[3 * i]);
+      b.surface_weights[i] = q.surface.weights[i] / (m * m * m * m);
+      b.surface_areas[i] = q.surface.weights[i] / (m * m);
+      if (!triangle_normals.empty()) {
+        const float* t = &triangle_normals[3 * size_t(q.surface.elements[i])];
+        std::copy(t, t + 3, &b.surface_normals[3 * i]);
+      }
     }
-  }
+  });
   b.crease_points = q.crease.points;
   b.crease_weights.resize(q.crease.size());
   for (size_t i = 0; i < q.crease.size(); ++i) {

@@ -140,11 +140,13 @@ struct OdtBoundary {
 // ends (6 doubles per edge of features, in its order) let crease vertices
 // be projected onto their creases; the triangles' unit normals (3 per
 // triangle) tell two-sided vertices; both may be empty.
-// cancel, if given, is polled every few thousand samples.
+// cancel, if given, is polled every few thousand samples. threads: how
+// many threads may call mu at once (1 unless mu is thread-safe); the
+// weights are the same on any count.
 OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, const AabbTree& tree,
                               std::vector<double> crease_segments = {},
                               const std::vector<float>& triangle_normals = {},
-                              const Canceller* cancel = nullptr);
+                              const Canceller* cancel = nullptr, unsigned threads = 1);
 
 // Runs the minimisation from the given points.
 // Inputs:  points    3n coordinates, the initial sites (inside the domain)

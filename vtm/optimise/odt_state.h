@@ -5,7 +5,7 @@
 //
 //   triangulate             the Delaunay of the current points (§2.2)
 //   boundary_quadrature     the boundary vertices and their CCVT sums (§3.5):
-//     bound_nearby_moves      how far each vertex's neighbourhood moved
+//     bound_nearby_moves      how far each vertex's neighbourhood moved, its safe radius
 //     assign_sample_owners    each quadrature sample's nearest vertex
 //     sum_boundary_samples    per vertex, the CCVT sums of its samples
 //     refuse_small_captures   the capture threshold
@@ -91,6 +91,7 @@ struct OdtState {
   std::vector<uint8_t> seed, active;     // selective: near a bad tet
   std::vector<double> next, move, step;  // new position, move in edge units, move
   std::vector<float> near_step;          // the largest step around it
+  std::vector<double> safe2;             // (half its nearest neighbour's distance)^2
 
   // Per tet slot: clamped circumcenter (3), weight |T| / mu^3, whether it
   // counts for the inner sums, radius ratio and TetClass (when need_rr).
