@@ -114,6 +114,8 @@ TEST_CASE("fast marching matches the exact field within 1% on four shapes") {
       bbox(c.surface, lo, hi);
       GridSpec g = make_grid(lo, hi, 40 * 40 * 40, 1u << 22);
       SizingGrid field = sizing_by_fast_marching(g, b, K, inside_flags(g, c.inside));
+      // The samples' neighbours found on several threads: the same field.
+      CHECK(sizing_by_fast_marching(g, b, K, inside_flags(g, c.inside), nullptr, 3).mu == field.mu);
       const double err = max_relative_error(field, b, K, 4000, 11);
       MESSAGE(std::string(c.name) << " K=" << K << ": max relative error " << err * 100 << "% on "
                                   << g.n[0] << "x" << g.n[1] << "x" << g.n[2] << " nodes");

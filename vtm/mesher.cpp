@@ -451,7 +451,9 @@ SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, 
     BoundarySizes boundary;
     boundary.xyz = d.lfs.samples();
     boundary.lfs = d.lfs.sample_lfs();
-    return sizing_by_fast_marching(grid, boundary, options.gradation, std::move(flags), cancel);
+    return sizing_by_fast_marching(
+        grid, boundary, options.gradation, std::move(flags), cancel,
+        options.threads > 0 ? unsigned(options.threads) : engine_threads());
   }
   SizingGrid field;
   field.grid = grid;

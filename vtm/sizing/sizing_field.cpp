@@ -8,6 +8,7 @@
 
 #include "../../vtm.h"
 #include "../util/kdtree.h"
+#include "../util/parallel.h"
 
 namespace vtm {
 
@@ -120,7 +121,8 @@ BoundarySizes undominated_samples(const BoundarySizes& all, double K) {
 }
 
 SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& all_samples, double K,
-                                   std::vector<uint8_t> inside, const Canceller* cancel) {
+                                   std::vector<uint8_t> inside, const Canceller* cancel,
+                                   unsigned threads) {
   if (all_samples.size() == 0)
     throw Error(Error::Code::Internal, "sizing field: no boundary samples");
   if (!(K >= 0) || !std::isfinite(K))
@@ -140,9 +142,13 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
   std::vector<float> best(M, std::numeric_limits<float>::infinity());
   std::vector<uint32_t> buddy(M, kNoBuddy);
   // An indexed binary min-heap of nodes keyed by (best, node): one entry
-  // per node, updated in place, so memory stays at 17 bytes per node.
+  // per node, updated in place, so memory stays at 21 bytes per node.
   std::vector<uint32_t> heap;
   std::vector<uint32_t> where(M, kAbsent);  // heap position, kAbsent or kFrozen
+  // Per node, the sample whose close set (itself and its kClose nearest)
+  // was last offered to it by a frozen neighbour. The march's arrays are
+  // freed before the optimisation, whose peak the memory estimate covers.
+  std::vector<uint32_t> offered(M, kNoBuddy);
   auto before = [&](uint32_t a, uint32_t b) {
     return best[a] < best[b] || (best[a] == best[b] && a < b);
   };
@@ -197,16 +203,17 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
   std::vector<uint32_t> close(kClose * samples.size());
   {
     PointTree tree(samples.xyz.data(), samples.size());
-    std::vector<std::pair<uint32_t, double>> found;
-    for (uint32_t s = 0; s < uint32_t(samples.size()); ++s) {
-      uint32_t idx[kClose + 1];
-      double d2[kClose + 1];
-      const size_t got = tree.knn(&samples.xyz[3 * size_t(s)], kClose + 1, idx, d2);
-      int c = 0;
-      for (size_t a = 0; a < got && c < kClose; ++a)
-        if (idx[a] != s) close[kClose * size_t(s) + c++] = idx[a];
-      while (c < kClose) close[kClose * size_t(s) + c++] = s;
-    }
+    parallel_for(samples.size(), threads, 8192, [&](size_t begin, size_t end) {
+      for (uint32_t s = uint32_t(begin); s < uint32_t(end); ++s) {
+        uint32_t idx[kClose + 1];
+        double d2[kClose + 1];
+        const size_t got = tree.knn(&samples.xyz[3 * size_t(s)], kClose + 1, idx, d2);
+        int c = 0;
+        for (size_t a = 0; a < got && c < kClose; ++a)
+          if (idx[a] != s) close[kClose * size_t(s) + c++] = idx[a];
+        while (c < kClose) close[kClose * size_t(s) + c++] = s;
+      }
+    });
   }
   // Seeds: the 8 nodes of the cell holding each sample (§3.3 starts from the
   // cells that meet the boundary; the samples cover the boundary densely).
@@ -247,9 +254,13 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
     // gave 1.5% on the box and the buddy alone 7%.
     const uint32_t* also = &close[kClose * size_t(s)];
     // The neighbour's position once for its 17 candidates (and none for a
-    // frozen one): this loop is the whole cost of the march.
+    // frozen one): this loop is the whole cost of the march. Neighbouring
+    // nodes mostly share their best sample, so a node is often offered the
+    // same 17 again: that changes nothing (its value only decreases, ties
+    // going to the smaller sample), and is skipped.
     auto offer_all = [&](size_t nb, int a, int b, int c) {
-      if (where[nb] == kFrozen) return;
+      if (where[nb] == kFrozen || offered[nb] == s) return;
+      offered[nb] = s;
       double x[3];
       grid.position(a, b, c, x);
       offer(nb, x, s);

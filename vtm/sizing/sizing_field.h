@@ -69,10 +69,13 @@ struct SizingGrid {
 //          K         the gradation, >= 0 (0 gives a uniform field)
 //          inside    one flag per node (moved into the result)
 //          cancel    polled while marching (may throw Error(Cancelled))
+//          threads   for the samples' nearest neighbours (the march is
+//                    sequential); the field is the same on any count
 // Output:  the field on the grid.
 // Complexity: O(M log M) for M nodes.
 SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& samples, double K,
-                                   std::vector<uint8_t> inside, const Canceller* cancel = nullptr);
+                                   std::vector<uint8_t> inside, const Canceller* cancel = nullptr,
+                                   unsigned threads = 1);
 
 // The exact field at arbitrary points: the minimum over all samples, pruned
 // with a kd-tree (for tests and for checking the fast marching).
