@@ -67,7 +67,6 @@ int side_perturbed(const double* tri, const double* q) {
 bool inside(const AabbTree& tree, const double p[3]) {
   if (tree.winding()) return tree.winding()->inside(p);
   if (tree.inside_tree()) return inside(*tree.inside_tree(), p);
-  if (tree.empty()) return false;
   const InsideCells& cells = tree.inside_cells();
   int ijk[3];
   const size_t cell = cells.cell_of(p, ijk);

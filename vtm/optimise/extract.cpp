@@ -39,7 +39,7 @@ class ManifoldRepair {
       const uint32_t v = work_.back();
       work_.pop_back();
       queued_[v] = 0;
-      if (fix_vertex(v) || fix_edges(v)) push(v);
+      if (fix(v)) push(v);
     }
     if (work_.empty()) return;
     // It cycled after all (seen on domains of `--repair` with sheets
@@ -53,7 +53,7 @@ class ManifoldRepair {
       const uint32_t v = work_.back();
       work_.pop_back();
       queued_[v] = 0;
-      if (fix_vertex(v) || fix_edges(v)) push(v);
+      if (fix(v)) push(v);
     }
   }
 
@@ -89,20 +89,22 @@ class ManifoldRepair {
     return true;
   }
 
-  // Are the tets of ring_ all kept or all dropped? Then they form one group
-  // around the vertex and one run around each of its edges: nothing to fix
-  // (most vertices, those away from the boundary).
-  bool uniform_ring() const {
-    for (uint32_t t : ring_)
-      if (keep_[t] != keep_[ring_[0]]) return false;
-    return true;
+  // Fixes one fault at v, if any; returns whether it flipped something.
+  // The tets around v, all kept or all dropped, form one group around v and
+  // one run around each of its edges: nothing to fix (most vertices, those
+  // away from the boundary). The ring stays valid for fix_edges when
+  // fix_vertex flips nothing.
+  bool fix(uint32_t v) {
+    dt_.tets_around_vertex(v, ring_);
+    if (ring_.empty()) return false;
+    bool uniform = true;
+    for (uint32_t t : ring_) uniform = uniform && keep_[t] == keep_[ring_[0]];
+    return !uniform && (fix_vertex(v) || fix_edges(v));
   }
 
-  // Around vertex v, the kept tets and the others must each form one group
-  // connected through facets at v.
+  // Around vertex v (its tets in ring_), the kept tets and the others must
+  // each form one group connected through facets at v.
   bool fix_vertex(uint32_t v) {
-    dt_.tets_around_vertex(v, ring_);
-    if (ring_.empty() || uniform_ring()) return false;
     label_.assign(ring_.size(), -1);
     std::vector<std::vector<uint32_t>> groups;
     for (size_t i = 0; i < ring_.size(); ++i) {
@@ -132,11 +134,9 @@ class ManifoldRepair {
     return flip_smallest(groups);
   }
 
-  // Around each edge (v, w), kept and other tets must form at most one run
-  // each in the cyclic order.
+  // Around each edge (v, w) (v's tets in ring_), kept and other tets must
+  // form at most one run each in the cyclic order.
   bool fix_edges(uint32_t v) {
-    dt_.tets_around_vertex(v, ring_);
-    if (uniform_ring()) return false;  // no tet of the ring has a neighbour of the other state
     std::vector<uint32_t> others;
     for (uint32_t t : ring_) {
       bool mixed = false;
