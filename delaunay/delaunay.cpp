@@ -803,7 +803,7 @@ void Delaunay::circumcenter(uint32_t t, double out[3]) const {
 }
 
 void Delaunay::vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj,
-                            unsigned threads) const {
+                            unsigned threads, GraphScratch* scratch) const {
   // Built first in the internal (insertion, spatially sorted) numbering:
   // the tets of nearby slots have vertices close in memory, so the 12
   // entries each tet scatters stay in cache. Then renumbered row by row.
@@ -815,7 +815,10 @@ void Delaunay::vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>&
   threads = std::max(1u, std::min(threads, 8u));
   if (n < 4096) threads = 1;
   auto rows_of = [&](unsigned k) { return std::make_pair(n * k / threads, n * (k + 1) / threads); };
-  std::vector<uint32_t> row(n + 1, 0);
+  GraphScratch own;
+  GraphScratch& w = scratch ? *scratch : own;
+  std::vector<uint32_t>& row = w.row;
+  row.assign(n + 1, 0);
   run_split(threads, [&](unsigned k) {
     const auto [lo, hi] = rows_of(k);
     for (uint32_t t = 0; t < slots; ++t) {
@@ -826,8 +829,11 @@ void Delaunay::vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>&
     }
   });
   for (size_t u = 0; u < n; ++u) row[u + 1] += row[u];
-  std::vector<uint32_t> near(row[n]);
-  std::vector<uint32_t> count(n);
+  std::vector<uint32_t>& near = w.near;
+  near.resize(row[n]);
+  std::vector<uint32_t>& count = w.count;
+  count.resize(n);
+  w.stamp.resize(threads);
   run_split(threads, [&](unsigned k) {
     const auto [lo, hi] = rows_of(k);
     std::vector<uint32_t> fill(row.begin() + ptrdiff_t(lo), row.begin() + ptrdiff_t(hi));
@@ -843,7 +849,8 @@ void Delaunay::vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>&
     }
     // Each edge was listed once per tet around it (some 5 times): keep the
     // first copy (a stamp per neighbour), compacting each row in place.
-    std::vector<uint32_t> stamp(n, kNone);
+    std::vector<uint32_t>& stamp = w.stamp[k];
+    stamp.assign(n, kNone);
     for (size_t u = lo; u < hi; ++u) {
       uint32_t* r = near.data() + row[u];
       const uint32_t len = row[u + 1] - row[u];

@@ -168,9 +168,15 @@ class Delaunay {
   // The vertex graph (the Delaunay edges) in compressed rows: vertex v's
   // neighbours, sorted, are adj[start[v] .. start[v + 1]). Input indices.
   // threads: how many threads build it (at most 8; small graphs use one);
-  // the graph is the same on any count.
-  void vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj,
-                    unsigned threads = 1) const;
+  // the graph is the same on any count. scratch: its work arrays, for a
+  // caller that builds the graph again and again (fresh ones, 12 bytes per
+  // graph entry, cost page faults at every call); null: its own.
+  struct GraphScratch {
+    std::vector<uint32_t> row, near, count;
+    std::vector<std::vector<uint32_t>> stamp;  // one per thread
+  };
+  void vertex_graph(std::vector<uint32_t>& start, std::vector<uint32_t>& adj, unsigned threads = 1,
+                    GraphScratch* scratch = nullptr) const;
 
   // Checks every invariant (adjacency symmetry, orientation with exact
   // predicates, vertex-tet links, and, if delaunay is true, the local

@@ -1087,6 +1087,20 @@ TEST_CASE("vertex_graph: the same graph on 1, 2 and 3 threads, and the right one
     CHECK(start == start1);
     CHECK(adj == adj1);
   }
+  // One scratch and one output kept from call to call, as the optimiser
+  // does, over triangulations of other sizes: the same graphs as fresh ones.
+  Delaunay::GraphScratch scratch;
+  std::vector<uint32_t> start, adj;
+  for (int round = 0; round < 4; ++round) {
+    const Points q = round % 2 ? dcheck::gen_ball(8000 + 3000 * size_t(round), 6 + round) : p;
+    Delaunay E;
+    E.build(q.data(), npoints(q));
+    std::vector<uint32_t> fresh_start, fresh_adj;
+    E.vertex_graph(fresh_start, fresh_adj, 1);
+    E.vertex_graph(start, adj, 1 + unsigned(round) % 3, &scratch);
+    CHECK(start == fresh_start);
+    CHECK(adj == fresh_adj);
+  }
 }
 
 TEST_CASE("rebuild streamed: points handed over in insertion order give the same tets") {

@@ -12,6 +12,7 @@
 #include "vtm.h"
 #include "vtm/domain/features.h"
 #include "vtm/domain/lfs.h"
+#include "vtm/domain/surface_check.h"
 #include "vtm/report/quality.h"
 
 namespace {
@@ -220,4 +221,38 @@ TEST_CASE("box at K = 1: as round with its creases as without") {
   CAPTURE(mean_with);
   CAPTURE(mean_without);
   CHECK(mean_with >= mean_without - 0.01);
+}
+
+TEST_CASE("rounds: each one brings new samples; a round would repeat the last is not built") {
+  // A coarse thin torus with its creases (8 sides around the tube): its
+  // spacings settle after a round whose samples are those of the round
+  // before (a spacing shrank, but not enough to change them). That round
+  // is not built again: the same field, sooner.
+  vtm::Surface torus = vtm::make_torus(1, 0.15, 24, 8);
+  vtm::check_surface(torus);
+  const vtm::Features features = vtm::detect_features(torus, vtm::FeatureOptions());
+  REQUIRE(features.num_edges() > 0);
+  vtm::LfsOptions options;
+  options.creases = &features.edges;
+  vtm::LocalFeatureSize full;
+  full.build(torus, options);
+  REQUIRE(full.rounds() >= 3);
+  std::vector<double> last;
+  for (int k = 0; k < full.rounds(); ++k) {
+    vtm::LfsOptions o = options;
+    o.max_rounds = k;
+    vtm::LocalFeatureSize l;
+    l.build(torus, o);
+    CHECK(l.rounds() == k + 1);
+    if (k > 0) CHECK(l.samples() != last);
+    last = l.samples();
+  }
+  // More rounds allowed: the same field.
+  vtm::LfsOptions more = options;
+  more.max_rounds = full.rounds() + 3;
+  vtm::LocalFeatureSize m;
+  m.build(torus, more);
+  CHECK(m.rounds() == full.rounds());
+  CHECK(m.samples() == full.samples());
+  CHECK(lfs_on_surface(m, torus) == lfs_on_surface(full, torus));
 }

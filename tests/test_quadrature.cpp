@@ -174,6 +174,22 @@ TEST_CASE("stratified samples cover a coarse triangle evenly") {
   CHECK(*hi_it < 1.06 * on_face / 100);
 }
 
+TEST_CASE("the same samples on 1, 2 and 3 threads") {
+  // 20,480 triangles: several chunks of triangles per thread.
+  const vtm::Surface torus = vtm::make_torus(1.0, 0.3, 160, 64);
+  const vtm::Features f = vtm::detect_features(torus);
+  const vtm::QuadratureCounts counts = vtm::default_quadrature_counts(torus, f, 5000);
+  const vtm::Quadrature one = vtm::make_quadrature(torus, f, counts, 5, nullptr, 1);
+  REQUIRE(one.surface.size() == counts.surface);
+  for (unsigned threads : {2u, 3u}) {
+    const vtm::Quadrature q = vtm::make_quadrature(torus, f, counts, 5, nullptr, threads);
+    CHECK(q.surface.points == one.surface.points);
+    CHECK(q.surface.weights == one.surface.weights);
+    CHECK(q.surface.elements == one.surface.elements);
+    CHECK(q.crease.points == one.crease.points);
+  }
+}
+
 TEST_CASE("deterministic for a seed; other seeds differ") {
   const vtm::Surface torus = vtm::make_torus(1.0, 0.3, 24, 6);  // has crease loops
   const vtm::Features f = vtm::detect_features(torus);

@@ -613,7 +613,7 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
     sheets.reset(new CreaseSheets(s, adj, is_crease, normal));
 
   std::vector<double> spacing(nt, kInf);
-  ControlSamples cs;
+  ControlSamples cs, last;
   std::vector<double> values;
   rounds_ = 0;
   if (options.cancel) control_.set_interrupt([c = options.cancel] { c->poll(); });
@@ -624,6 +624,13 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
     if (!(projected <= double(options.max_control_samples)))
       refuse_samples(s, adj, projected, options.max_control_samples, worst);
     make_control_samples(s, adj, spacing, cs);
+    // The samples of the last round again (the new spacings were too close
+    // to the old to change them): the same lfs, so the same spacings, and
+    // that round would end the loop having changed nothing. (bunny00: its
+    // 4th round, 0.16 s.)
+    if (round > 0 && cs.xyz == last.xyz && cs.tri_begin == last.tri_begin &&
+        cs.edge_begin == last.edge_begin)
+      break;
     const size_t n = cs.xyz.size() / 3;
     try {
       control_.build(cs.xyz.data(), n);
@@ -640,6 +647,7 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
     evaluate(cs.xyz.data(), n, sample_lfs_.data(), options.threads);
     rounds_ = round + 1;
     if (round >= options.max_rounds) break;
+    last = cs;
 
     // The next spacing of each triangle, from the median lfs at its samples.
     bool changed = false;

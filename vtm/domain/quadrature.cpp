@@ -1,6 +1,7 @@
 // Compiled as part of vtm.cpp. Quadrature samples on the surface, the
 // creases and the corners.
 #include "quadrature.h"
+#include "../util/parallel.h"
 #include "../util/random.h"
 #include "../util/vec3.h"
 
@@ -40,7 +41,7 @@ using vec3::distance;
 // touch. Sample s covers the stretch [s, s + 1) * k^2 / m of that order: it
 // takes one uniform position x in it, and a uniform point in cell floor(x).
 void sample_triangle(const double* a, const double* b, const double* c, size_t m, SampleRng& rng,
-                     std::vector<double>& out) {
+                     double* out) {
   const size_t k = size_t(std::ceil(std::sqrt(double(m))));
   const double cells = double(k * k);
   size_t row = 0, row_begin = 0;  // the row holding the current cell, and its first cell
@@ -69,7 +70,7 @@ void sample_triangle(const double* a, const double* b, const double* c, size_t m
       gj = r + u + v;
     }
     const double wb = gi / double(k), wc = gj / double(k), wa = 1 - wb - wc;
-    for (int d = 0; d < 3; ++d) out.push_back(wa * a[d] + wb * b[d] + wc * c[d]);
+    for (int d = 0; d < 3; ++d) *out++ = wa * a[d] + wb * b[d] + wc * c[d];
   }
 }
 
@@ -102,7 +103,8 @@ QuadratureCounts default_quadrature_counts(const Surface& s, const Features& fea
 }
 
 Quadrature make_quadrature(const Surface& s, const Features& features,
-                           const QuadratureCounts& counts, uint64_t seed, const Canceller* cancel) {
+                           const QuadratureCounts& counts, uint64_t seed, const Canceller* cancel,
+                           unsigned threads) {
   using namespace quadrature_detail;
   Quadrature q;
   const size_t nt = s.num_triangles();
@@ -123,21 +125,31 @@ Quadrature make_quadrature(const Surface& s, const Features& features,
     SampleRng top(stream_seed(seed, 1, 0));
     const double offset = top.uniform();
     const double scale = double(counts.surface) / total;
-    q.surface.points.reserve(3 * (counts.surface + 1));
+    // The first sample of each triangle, then the triangles in parallel:
+    // each draws from its own stream, so the samples are the same on any
+    // thread count.
+    std::vector<size_t> first(nt + 1, 0);
     double cumulative = 0;
     double before = std::floor(offset);
     for (size_t f = 0; f < nt; ++f) {
-      if ((f & 4095) == 0) poll(cancel);
       cumulative += area[f];
       const double after = std::floor(offset + cumulative * scale);
-      const size_t m = size_t(after - before);
+      first[f + 1] = first[f] + size_t(after - before);
       before = after;
-      if (m == 0) continue;
-      SampleRng rng(stream_seed(seed, 2, f));
-      sample_triangle(P(s.triangles[3 * f]), P(s.triangles[3 * f + 1]), P(s.triangles[3 * f + 2]),
-                      m, rng, q.surface.points);
-      q.surface.elements.insert(q.surface.elements.end(), m, uint32_t(f));
     }
+    q.surface.points.resize(3 * first[nt]);
+    q.surface.elements.resize(first[nt]);
+    parallel_for(nt, threads, 4096, [&](size_t begin, size_t end) {
+      for (size_t f = begin; f < end; ++f) {
+        if ((f & 4095) == 0) poll(cancel);
+        const size_t m = first[f + 1] - first[f];
+        if (m == 0) continue;
+        SampleRng rng(stream_seed(seed, 2, f));
+        sample_triangle(P(s.triangles[3 * f]), P(s.triangles[3 * f + 1]), P(s.triangles[3 * f + 2]),
+                        m, rng, &q.surface.points[3 * first[f]]);
+        std::fill_n(&q.surface.elements[first[f]], m, uint32_t(f));
+      }
+    });
     // Every sample stands for the same area, so the weights sum to the area
     // whatever the rounding of the count.
     const size_t n = q.surface.elements.size();

@@ -88,8 +88,10 @@ constexpr double kMaxSurfaceSamples = 2e7;  // about 2 GB with everything kept p
 //          the sample is on.
 //          corners: the corner vertices, weight kPinned.
 //          cancel, if given, is polled every few thousand triangles.
+//          threads: how many threads sample the triangles (the samples are
+//          the same on any count).
 Quadrature make_quadrature(const Surface& s, const Features& features,
                            const QuadratureCounts& counts, uint64_t seed = 1,
-                           const Canceller* cancel = nullptr);
+                           const Canceller* cancel = nullptr, unsigned threads = 1);
 
 }  // namespace vtm

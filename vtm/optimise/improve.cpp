@@ -313,14 +313,17 @@ class Improver {
   }
 
   // The sum and the minimum of the radius ratios of v's tets as the points
-  // stand; false if one of them is not positively oriented.
-  bool star_quality(uint32_t v, double* sum, double* min) const {
+  // stand, each kept in star_rr_; false if one of them is not positively
+  // oriented.
+  bool star_quality(uint32_t v, double* sum, double* min) {
     *sum = 0;
     *min = 1;
+    star_rr_.clear();
     for (uint32_t i = first_[v]; i < first_[v + 1]; ++i) {
       const uint32_t* q = &tets_[4 * size_t(incident_[i])];
       if (!positive(q[0], q[1], q[2], q[3])) return false;
       const double r = tet_quality(q);
+      star_rr_.push_back(r);
       *sum += r;
       *min = std::min(*min, r);
     }
@@ -390,7 +393,7 @@ class Improver {
       double sum, min;
       if (star_quality(v, &sum, &min) && sum > sum0 && min >= min0) {
         for (uint32_t i = first_[v]; i < first_[v + 1]; ++i)
-          quality_[incident_[i]] = tet_quality(&tets_[4 * size_t(incident_[i])]);
+          quality_[incident_[i]] = star_rr_[i - first_[v]];
         return true;
       }
     }
@@ -407,6 +410,7 @@ class Improver {
   std::vector<uint32_t> tets_;
   std::vector<int> refs_;
   std::vector<double> quality_;
+  std::vector<double> star_rr_;  // star_quality's radius ratios, in incidence order
   std::vector<uint8_t> dead_;
   std::vector<uint8_t> touched_;              // per vertex: a candidate of the next sweep
   std::vector<uint32_t> first_, incident_;    // vertex -> live tets

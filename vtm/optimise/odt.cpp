@@ -910,15 +910,14 @@ void finish_iteration(OdtState& s, OdtIteration& it) {
 
 }  // namespace odt_detail
 
-OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, const AabbTree& tree,
+OdtBoundary make_odt_boundary(Quadrature q, const SizingFunction& mu, const AabbTree& tree,
                               std::vector<double> crease_segments,
                               const std::vector<float>& triangle_normals, const Canceller* cancel,
                               unsigned threads) {
   OdtBoundary b;
   b.crease_segments = std::move(crease_segments);
-  if (!b.crease_segments.empty()) b.crease_elements = q.crease.elements;
+  if (!b.crease_segments.empty()) b.crease_elements = std::move(q.crease.elements);
   b.tree = &tree;
-  b.surface_points = q.surface.points;
   b.surface_weights.resize(q.surface.size());
   b.surface_areas.resize(q.surface.size());
   if (!triangle_normals.empty()) b.surface_normals.resize(3 * q.surface.size());
@@ -934,13 +933,14 @@ OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, con
       }
     }
   });
-  b.crease_points = q.crease.points;
+  b.surface_points = std::move(q.surface.points);
+  b.crease_points = std::move(q.crease.points);
   b.crease_weights.resize(q.crease.size());
   for (size_t i = 0; i < q.crease.size(); ++i) {
-    const double m = mu(&q.crease.points[3 * i]);
+    const double m = mu(&b.crease_points[3 * i]);
     b.crease_weights[i] = q.crease.weights[i] / (m * m * m);
   }
-  b.corners = q.corners.points;
+  b.corners = std::move(q.corners.points);
   return b;
 }
 

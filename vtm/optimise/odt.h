@@ -140,10 +140,11 @@ struct OdtBoundary {
 // ends (6 doubles per edge of features, in its order) let crease vertices
 // be projected onto their creases; the triangles' unit normals (3 per
 // triangle) tell two-sided vertices; both may be empty.
+// q is taken by value: its points move into the result (pass it moved).
 // cancel, if given, is polled every few thousand samples. threads: how
 // many threads may call mu at once (1 unless mu is thread-safe); the
 // weights are the same on any count.
-OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, const AabbTree& tree,
+OdtBoundary make_odt_boundary(Quadrature q, const SizingFunction& mu, const AabbTree& tree,
                               std::vector<double> crease_segments = {},
                               const std::vector<float>& triangle_normals = {},
                               const Canceller* cancel = nullptr, unsigned threads = 1);
@@ -166,8 +167,9 @@ OdtBoundary make_odt_boundary(const Quadrature& q, const SizingFunction& mu, con
 // neighbours are adj[start[v] .. start[v+1]).
 struct VertexGraph {
   std::vector<uint32_t> start, adj;
+  vtm_delaunay::Delaunay::GraphScratch scratch;  // kept from one build to the next
   void build(const vtm_delaunay::Delaunay& dt, unsigned threads = 1) {
-    dt.vertex_graph(start, adj, threads);
+    dt.vertex_graph(start, adj, threads, &scratch);
   }
 };
 
