@@ -580,12 +580,9 @@ OdtBoundary boundary_quadrature(const MeshContext& c, double edge_scale, size_t 
   const QuadratureCounts counts =
       default_quadrature_counts(surface, features, n, boundary_vertices);
   const Canceller* cancel = c.tracker.cancel();
-  const unsigned threads = c.options.sizing        ? 1u
-                           : c.options.threads > 0 ? unsigned(c.options.threads)
-                                                   : engine_threads();
+  const unsigned threads = c.options.threads > 0 ? unsigned(c.options.threads) : engine_threads();
   Quadrature quadrature =
-      make_quadrature(surface, features, counts, c.options.seed, cancel,
-                      c.options.threads > 0 ? unsigned(c.options.threads) : engine_threads());
+      make_quadrature(surface, features, counts, c.options.seed, cancel, threads);
   info.surface_samples = quadrature.surface.size();
   info.crease_samples = quadrature.crease.size();
   std::vector<double> crease_segments(6 * features.num_edges());
@@ -597,7 +594,7 @@ OdtBoundary boundary_quadrature(const MeshContext& c, double edge_scale, size_t 
   // The sizing grid may be read from several threads; a user's sizing
   // function is called from one (see OdtOptions::mu_thread_safe).
   return make_odt_boundary(std::move(quadrature), c.mu, c.domain.tree, std::move(crease_segments),
-                           normals, cancel, threads);
+                           normals, cancel, c.options.sizing ? 1u : threads);
 }
 
 // The optimisation's state from stage to stage and into the extraction.
