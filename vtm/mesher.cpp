@@ -240,16 +240,15 @@ std::vector<uint8_t> inside_flags(const GridSpec& g, const AabbTree& tree, const
   for (int i = 0; i < g.n[0]; ++i) xs[size_t(i)] = g.origin[0] + g.h * i;
   if (tree.winding()) {  // a few microseconds a node: in parallel
     const size_t lines = size_t(g.n[1]) * size_t(g.n[2]);
-    parallel_for(lines, threads > 0 ? unsigned(threads) : engine_threads(), 16,
-                 [&](size_t lo, size_t hi) {
-                   for (size_t line = lo; line < hi; ++line) {
-                     poll(cancel);
-                     const int j = int(line % size_t(g.n[1])), k = int(line / size_t(g.n[1]));
-                     double p[3];
-                     g.position(0, j, k, p);
-                     inside_line(tree, 0, p, xs.data(), xs.size(), &flags[g.index(0, j, k)]);
-                   }
-                 });
+    parallel_for(lines, threads_or_all(threads), 16, [&](size_t lo, size_t hi) {
+      for (size_t line = lo; line < hi; ++line) {
+        poll(cancel);
+        const int j = int(line % size_t(g.n[1])), k = int(line / size_t(g.n[1]));
+        double p[3];
+        g.position(0, j, k, p);
+        inside_line(tree, 0, p, xs.data(), xs.size(), &flags[g.index(0, j, k)]);
+      }
+    });
     return flags;
   }
   for (int k = 0; k < g.n[2]; ++k)
@@ -451,9 +450,8 @@ SizingGrid build_sizing(const Domain& d, const Options& options, size_t budget, 
     BoundarySizes boundary;
     boundary.xyz = d.lfs.samples();
     boundary.lfs = d.lfs.sample_lfs();
-    return sizing_by_fast_marching(
-        grid, boundary, options.gradation, std::move(flags), cancel,
-        options.threads > 0 ? unsigned(options.threads) : engine_threads());
+    return sizing_by_fast_marching(grid, boundary, options.gradation, std::move(flags), cancel,
+                                   threads_or_all(options.threads));
   }
   SizingGrid field;
   field.grid = grid;
@@ -580,7 +578,7 @@ OdtBoundary boundary_quadrature(const MeshContext& c, double edge_scale, size_t 
   const QuadratureCounts counts =
       default_quadrature_counts(surface, features, n, boundary_vertices);
   const Canceller* cancel = c.tracker.cancel();
-  const unsigned threads = c.options.threads > 0 ? unsigned(c.options.threads) : engine_threads();
+  const unsigned threads = threads_or_all(c.options.threads);
   Quadrature quadrature =
       make_quadrature(surface, features, counts, c.options.seed, cancel, threads);
   info.surface_samples = quadrature.surface.size();

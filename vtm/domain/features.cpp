@@ -433,7 +433,7 @@ Features detect_features(const Surface& s, const FeatureOptions& options) {
     const std::vector<uint32_t> cand = edge_indices(adj, f.edges);
     const double threshold = angle_degrees * 3.141592653589793 / 180.0;
     std::vector<uint8_t> keep(cand.size(), 1);
-    const unsigned threads = options.threads > 0 ? unsigned(options.threads) : engine_threads();
+    const unsigned threads = threads_or_all(options.threads);
     parallel_for(cand.size(), threads, 256, [&](size_t begin, size_t end) {
       std::vector<uint32_t> stamp(s.num_triangles(), 0), queue;
       uint32_t mark = 0;

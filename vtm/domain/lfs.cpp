@@ -249,10 +249,9 @@ double LocalFeatureSize::operator()(const double p[3]) const {
 
 void LocalFeatureSize::evaluate(const double* xyz, size_t n, double* out, int threads) const {
   // Independent queries, each writing its own output.
-  parallel_for(n, threads > 0 ? unsigned(threads) : engine_threads(), 4096,
-               [&](size_t begin, size_t end) {
-                 for (size_t i = begin; i < end; ++i) out[i] = (*this)(xyz + 3 * i);
-               });
+  parallel_for(n, threads_or_all(threads), 4096, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) out[i] = (*this)(xyz + 3 * i);
+  });
 }
 
 namespace lfs_detail {

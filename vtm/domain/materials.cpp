@@ -124,27 +124,26 @@ void refuse_crossings(const std::vector<double>& P, const std::vector<Entry>& en
   const size_t none = SIZE_MAX;
   std::vector<size_t> partner(entries.size(), none);
   std::atomic<size_t> first{none};
-  parallel_for(entries.size(), threads > 0 ? unsigned(threads) : engine_threads(), 256,
-               [&](size_t lo, size_t hi) {
-                 for (size_t i = lo; i < hi && i < first.load(); ++i) {
-                   const std::array<uint32_t, 3>& t = entries[i].v;
-                   double blo[3], bhi[3];
-                   for (int k = 0; k < 3; ++k) {
-                     blo[k] = std::min({P[3 * t[0] + k], P[3 * t[1] + k], P[3 * t[2] + k]});
-                     bhi[k] = std::max({P[3 * t[0] + k], P[3 * t[1] + k], P[3 * t[2] + k]});
-                   }
-                   size_t best = none;
-                   tree.for_each_in_box(blo, bhi, [&](uint32_t j, const double*) {
-                     if (j <= i || j >= best || share_a_part(entries[i], entries[j])) return;
-                     if (triangles_meet(P, t, entries[j].v)) best = j;
-                   });
-                   if (best == none) continue;
-                   partner[i] = best;
-                   size_t seen = first.load();
-                   while (i < seen && !first.compare_exchange_weak(seen, i)) {
-                   }
-                 }
-               });
+  parallel_for(entries.size(), threads_or_all(threads), 256, [&](size_t lo, size_t hi) {
+    for (size_t i = lo; i < hi && i < first.load(); ++i) {
+      const std::array<uint32_t, 3>& t = entries[i].v;
+      double blo[3], bhi[3];
+      for (int k = 0; k < 3; ++k) {
+        blo[k] = std::min({P[3 * t[0] + k], P[3 * t[1] + k], P[3 * t[2] + k]});
+        bhi[k] = std::max({P[3 * t[0] + k], P[3 * t[1] + k], P[3 * t[2] + k]});
+      }
+      size_t best = none;
+      tree.for_each_in_box(blo, bhi, [&](uint32_t j, const double*) {
+        if (j <= i || j >= best || share_a_part(entries[i], entries[j])) return;
+        if (triangles_meet(P, t, entries[j].v)) best = j;
+      });
+      if (best == none) continue;
+      partner[i] = best;
+      size_t seen = first.load();
+      while (i < seen && !first.compare_exchange_weak(seen, i)) {
+      }
+    }
+  });
   const size_t i = first.load();
   if (i == none) return;
   const Occurrence& a = entries[i].at.front();
@@ -321,20 +320,17 @@ MaterialComplex build_material_complex(const std::vector<Surface>& materials,
   enum : uint8_t { kOut = 0, kIn = 1, kOnFacing = 2, kOnAgainst = 3 };
   const size_t np = parts.size();
   std::vector<uint8_t> where(entries.size() * np);
-  parallel_for(entries.size(), threads > 0 ? unsigned(threads) : engine_threads(), 256,
-               [&](size_t lo, size_t hi) {
-                 for (size_t e = lo; e < hi; ++e) {
-                   const Entry& en = entries[e];
-                   double c[3];
-                   for (int k = 0; k < 3; ++k)
-                     c[k] = (P[3 * en.v[0] + k] + P[3 * en.v[1] + k] + P[3 * en.v[2] + k]) / 3;
-                   uint8_t* w = &where[e * np];
-                   for (size_t i = 0; i < np; ++i)
-                     w[i] = mc.labeler.inside_surface(i, c) ? kIn : kOut;
-                   for (const Occurrence& o : en.at)
-                     w[o.part] = o.reversed ? kOnAgainst : kOnFacing;
-                 }
-               });
+  parallel_for(entries.size(), threads_or_all(threads), 256, [&](size_t lo, size_t hi) {
+    for (size_t e = lo; e < hi; ++e) {
+      const Entry& en = entries[e];
+      double c[3];
+      for (int k = 0; k < 3; ++k)
+        c[k] = (P[3 * en.v[0] + k] + P[3 * en.v[1] + k] + P[3 * en.v[2] + k]) / 3;
+      uint8_t* w = &where[e * np];
+      for (size_t i = 0; i < np; ++i) w[i] = mc.labeler.inside_surface(i, c) ? kIn : kOut;
+      for (const Occurrence& o : en.at) w[o.part] = o.reversed ? kOnAgainst : kOnFacing;
+    }
+  });
   refuse_overlaps(entries, where, parts);
 
   // The labels in front of (the side of the first occurrence's normal) and

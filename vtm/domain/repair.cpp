@@ -544,7 +544,7 @@ RepairedBoundary repair_boundary(const Surface& input, const RepairOptions& opti
   RepairedBoundary out;
   RepairReport& r = out.report;
   r.input_triangles = input.num_triangles();
-  const unsigned threads = options.threads > 0 ? unsigned(options.threads) : engine_threads();
+  const unsigned threads = threads_or_all(options.threads);
   Surface s = welded_triangles(input, r);
   orient(s, r);
   out.winding = WindingNumber(s);

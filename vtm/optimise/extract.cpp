@@ -345,17 +345,16 @@ TetMesh extract_mesh(const vtm_delaunay::Delaunay& dt, const std::vector<double>
   const uint32_t slots = uint32_t(dt.num_tet_slots());
   // The keep rule per tet, in parallel (each tet writes its own byte).
   std::vector<uint8_t> rule(slots, 0);
-  parallel_for(slots, threads > 0 ? unsigned(threads) : engine_threads(), 8192,
-               [&](size_t begin, size_t end) {
-                 for (size_t t = begin; t < end; ++t) {
-                   if ((t & 8191) == 0) poll(cancel);
-                   if (!dt.is_finite(uint32_t(t))) continue;
-                   const auto v = dt.tet_vertices(uint32_t(t));
-                   rule[t] = uint8_t(kept_by_extraction(
-                       tree, &points[3 * size_t(v[0])], &points[3 * size_t(v[1])],
-                       &points[3 * size_t(v[2])], &points[3 * size_t(v[3])], threshold));
-                 }
-               });
+  parallel_for(slots, threads_or_all(threads), 8192, [&](size_t begin, size_t end) {
+    for (size_t t = begin; t < end; ++t) {
+      if ((t & 8191) == 0) poll(cancel);
+      if (!dt.is_finite(uint32_t(t))) continue;
+      const auto v = dt.tet_vertices(uint32_t(t));
+      rule[t] = uint8_t(kept_by_extraction(tree, &points[3 * size_t(v[0])],
+                                           &points[3 * size_t(v[1])], &points[3 * size_t(v[2])],
+                                           &points[3 * size_t(v[3])], threshold));
+    }
+  });
   std::vector<uint8_t> keep(slots, 0);
   for (uint32_t t = 0; t < slots; ++t) {
     keep[t] = rule[t] != 0;

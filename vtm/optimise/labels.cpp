@@ -202,18 +202,17 @@ LabelStats label_materials(TetMesh& mesh, const MaterialLabeler& labeler, int th
   const size_t nt = mesh.num_tets(), nv = mesh.num_vertices();
   std::vector<int> label(nt, 0);
   const double* P = mesh.points.data();
-  parallel_for(nt, threads > 0 ? unsigned(threads) : engine_threads(), 512,
-               [&](size_t lo, size_t hi) {
-                 for (size_t t = lo; t < hi; ++t) {
-                   const uint32_t* q = &mesh.tets[4 * t];
-                   double c[3];
-                   for (int k = 0; k < 3; ++k)
-                     c[k] = (P[3 * size_t(q[0]) + size_t(k)] + P[3 * size_t(q[1]) + size_t(k)] +
-                             P[3 * size_t(q[2]) + size_t(k)] + P[3 * size_t(q[3]) + size_t(k)]) /
-                            4;
-                   label[t] = labeler.label(c);
-                 }
-               });
+  parallel_for(nt, threads_or_all(threads), 512, [&](size_t lo, size_t hi) {
+    for (size_t t = lo; t < hi; ++t) {
+      const uint32_t* q = &mesh.tets[4 * t];
+      double c[3];
+      for (int k = 0; k < 3; ++k)
+        c[k] = (P[3 * size_t(q[0]) + size_t(k)] + P[3 * size_t(q[1]) + size_t(k)] +
+                P[3 * size_t(q[2]) + size_t(k)] + P[3 * size_t(q[3]) + size_t(k)]) /
+               4;
+      label[t] = labeler.label(c);
+    }
+  });
   poll(cancel);
   const TetGraph g(mesh);
   // Outside every material: the label most face neighbours have, spread

@@ -262,7 +262,7 @@ OdtState::OdtState(std::vector<double>& points, const OdtBoundary& boundary,
       balance_last(int(options.balance_until * options.max_iterations)),
       teleport_last(int(options.teleport_until * options.max_iterations)),
       edge_unit(options.edge_scale > 0 ? options.edge_scale : 1.0),
-      threads(options.threads > 0 ? unsigned(options.threads) : engine_threads()),
+      threads(threads_or_all(options.threads)),
       // A user's sizing function need not be thread-safe: it is called from
       // one thread (see OdtOptions::mu_thread_safe).
       mu_threads(options.mu_thread_safe ? threads : 1),

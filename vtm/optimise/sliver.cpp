@@ -475,7 +475,7 @@ SliverStats remove_slivers(std::vector<double>& points, const std::vector<uint8_
   using namespace sliver_detail;
   SliverStats stats;
   if (!(edge_scale > 0) || kinds.size() != points.size() / 3) return stats;
-  const unsigned threads = options.threads > 0 ? unsigned(options.threads) : engine_threads();
+  const unsigned threads = threads_or_all(options.threads);
   const Remover scan(points, kinds, tree, mu, edge_scale);
   MoveRounds rounds(points, kinds, tree, mu, edge_scale, options, threads);
   std::vector<double> best_points;

@@ -50,8 +50,8 @@ size_t apply_material_sizes(SizingGrid& field, const MaterialLabeler& labeler,
   const size_t nodes = g.num_nodes();
   // The size of every inside node's material (0: automatic).
   std::vector<float> size(nodes, 0.0f);
-  parallel_for(size_t(g.n[1]) * size_t(g.n[2]), threads > 0 ? unsigned(threads) : engine_threads(),
-               8, [&](size_t lo, size_t hi) {
+  parallel_for(size_t(g.n[1]) * size_t(g.n[2]), threads_or_all(threads), 8,
+               [&](size_t lo, size_t hi) {
                  for (size_t line = lo; line < hi; ++line) {
                    poll(cancel);
                    const int j = int(line % size_t(g.n[1])), k = int(line / size_t(g.n[1]));

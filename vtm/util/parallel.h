@@ -19,6 +19,12 @@ inline unsigned engine_threads() {
   return std::max(1u, std::min(8u, n));
 }
 
+// The thread count an option asks for: that many, or engine_threads() for
+// 0 (the options' "all cores").
+inline unsigned threads_or_all(long requested) {
+  return requested > 0 ? unsigned(requested) : engine_threads();
+}
+
 // Calls body(begin, end) on contiguous chunks of [0, n), on up to `threads`
 // threads (the calling one included); chunks are not smaller than `grain`.
 // There are up to 4 chunks per thread, handed out in turn to whichever
