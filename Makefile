@@ -223,10 +223,11 @@ sanitize:
 	@$(SAN_ENV) VTM_BIN=$(ASAN_BUILD)/vtm scripts/run-tests $(SANITIZE_TESTS:%=$(ASAN_BUILD)/tests/%)
 
 # The tests that run threads, filtered to their threaded cases: the parallel
-# loops, the Delaunay's threaded vertex graph and streamed rebuild, the
-# mesher on 1, 2 and 3 threads (which streams its Delaunay rebuilds too).
+# loops, the Delaunay's threaded vertex graph, streamed rebuild and rounds
+# in zones, the mesher on 1, 2 and 3 threads (which streams its Delaunay
+# rebuilds too).
 TSAN_TESTS ?= test_parallel test_delaunay test_mesh
-TSAN_ARGS_test_delaunay := -tc='vertex_graph*,rebuild streamed*'
+TSAN_ARGS_test_delaunay := -tc='vertex_graph*,rebuild streamed*,zones: a streamed*,zones: a cancel*'
 TSAN_ARGS_test_mesh     := -tc='bit for bit on 1*'
 tsan:
 	@scripts/install-deps --fuzz

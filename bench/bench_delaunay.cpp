@@ -67,6 +67,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "bench_util.h"
@@ -191,7 +192,7 @@ Sample in_child(F&& f) {
   return s;
 }
 
-enum class Lib { vtm, cgal };
+enum class Lib { vtm, vtm_one_thread, cgal };
 enum class Task { build, rebuild };
 
 using Generator = std::vector<double> (*)(size_t n, uint64_t seed);
@@ -202,15 +203,22 @@ std::vector<double> gen_grid(size_t n, uint64_t seed) {
   return jittered_grid(m, seed);
 }
 
+// vtm on every hardware thread (as `vtm delaunay` runs), or on one.
+vtm_delaunay::Options vtm_options(Lib lib) {
+  vtm_delaunay::Options o;
+  o.threads = lib == Lib::vtm_one_thread ? 1 : 0;
+  return o;
+}
+
 Sample measure_once(Lib lib, Task task, Generator gen, size_t n) {
   return in_child([&]() -> Sample {
     std::vector<double> p = gen(n, 12345);
     if (task == Task::rebuild) {
       double spacing = std::cbrt(1.0 / double(n));  // unit cube
       std::vector<double> q = moved(p, 0.01 * spacing, 777);
-      if (lib == Lib::vtm) {
+      if (lib != Lib::cgal) {
         vtm_delaunay::Delaunay D;
-        D.build(p.data(), n);
+        D.build(p.data(), n, vtm_options(lib));
         Marker m = start_measure();
         D.rebuild(q.data());
         return end_measure(m, D.num_finite_tets());
@@ -222,10 +230,10 @@ Sample measure_once(Lib lib, Task task, Generator gen, size_t n) {
       T->insert(pts.begin(), pts.end());
       return end_measure(m, T->number_of_finite_cells());
     }
-    if (lib == Lib::vtm) {
+    if (lib != Lib::cgal) {
       Marker m = start_measure();
       auto* D = new vtm_delaunay::Delaunay;  // leaked on purpose: the child exits
-      D->build(p.data(), n);
+      D->build(p.data(), n, vtm_options(lib));
       return end_measure(m, D->num_finite_tets());
     }
     std::vector<K::Point_3> pts(n);
@@ -271,23 +279,26 @@ Result measure(Lib lib, Task task, Generator gen, size_t n, int runs) {
 }
 
 void print_header() {
-  std::printf("%-20s %8s %9s | %7s %7s %5s | %7s %7s %5s | %6s %6s | %6s %6s %5s\n", "", "", "",
-              "wall s", "", "", "cpu s", "", "", "Mtet/s", "", "peak MB", "", "");
-  std::printf("%-20s %8s %9s | %7s %7s %5s | %7s %7s %5s | %6s %6s | %6s %6s %5s\n", "case",
-              "points", "tets", "vtm", "CGAL", "C/v", "vtm", "CGAL", "C/v", "vtm", "CGAL", "vtm",
-              "CGAL", "C/v");
+  std::printf("%-20s %8s %9s | %7s %7s %7s %5s %5s | %7s %7s %5s | %6s %6s | %6s %6s %5s\n", "", "",
+              "", "wall s", "", "", "", "", "cpu s", "", "", "Mtet/s", "", "peak MB", "", "");
+  std::printf("%-20s %8s %9s | %7s %7s %7s %5s %5s | %7s %7s %5s | %6s %6s | %6s %6s %5s\n", "case",
+              "points", "tets", "vtm", "vtm 1t", "CGAL", "C/v", "C/v1", "vtm", "CGAL", "C/v", "vtm",
+              "CGAL", "vtm", "CGAL", "C/v");
 }
 
-void print_row(const char* name, size_t n, const Result& v, const Result& c) {
+void print_row(const char* name, size_t n, const Result& v, const Result& v1, const Result& c) {
   auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
+  const bool failed = !v.ok || !v1.ok || !c.ok;
   std::printf(
-      "%-20s %8zu %9.0f | %7.3f %7.3f %5.2f | %7.3f %7.3f %5.2f | %6.2f %6.2f | %6.1f "
-      "%6.1f %5.2f%s\n",
-      name, n, v.tets, v.seconds, c.seconds, ratio(c.seconds, v.seconds), v.cpu, c.cpu,
-      ratio(c.cpu, v.cpu), v.seconds > 0 ? v.tets / v.seconds / 1e6 : 0.0,
+      "%-20s %8zu %9.0f | %7.3f %7.3f %7.3f %5.2f %5.2f | %7.3f %7.3f %5.2f | %6.2f %6.2f | "
+      "%6.1f %6.1f %5.2f%s\n",
+      name, n, v.tets, v.seconds, v1.seconds, c.seconds, ratio(c.seconds, v.seconds),
+      ratio(c.seconds, v1.seconds), v.cpu, c.cpu, ratio(c.cpu, v.cpu),
+      v.seconds > 0 ? v.tets / v.seconds / 1e6 : 0.0,
       c.seconds > 0 ? c.tets / c.seconds / 1e6 : 0.0, v.peak_mb, c.peak_mb,
       ratio(c.peak_mb, v.peak_mb),
-      (!v.ok || !c.ok) ? "  FAILED RUN" : (v.tets != c.tets ? "  (CGAL tet count differs!)" : ""));
+      failed ? "  FAILED RUN"
+             : (v.tets != c.tets || v1.tets != c.tets ? "  (CGAL tet count differs!)" : ""));
   std::fflush(stdout);
 }
 
@@ -309,21 +320,25 @@ int run_table(bool quick) {
       {"rebuild grid 100^3", Task::rebuild, gen_grid, 1000000},
   };
   std::printf(
-      "vtm Delaunay vs CGAL Delaunay_triangulation_3<Epick> (range insert), same points.\n"
+      "vtm Delaunay vs CGAL Delaunay_triangulation_3<Epick> (range insert, sequential),\n"
+      "same points. vtm: on every hardware thread (%u here: its large insertion rounds in\n"
+      "zones, the same tets on any count), and on one (vtm 1t; C/v1 = CGAL / vtm 1t).\n"
       "Seconds: median of 3 runs at 1e6 points, 5 below; each run in a fresh forked process.\n"
       "MB: peak resident memory allocated by the library (VmHWM - VmRSS before the build,\n"
       "which already holds the input points). C/v = CGAL / vtm. Mtet/s = million finite tets\n"
       "per second (wall). cpu s: process CPU time of the same runs (less sensitive to a\n"
       "loaded machine). tets: finite tets, equal for both unless flagged. Rebuild: points\n"
       "moved by up to 1%% of the mean spacing; vtm rebuild() vs CGAL building a new\n"
-      "triangulation (CGAL has no rebuild); its MB is the extra peak during the rebuild.\n\n");
+      "triangulation (CGAL has no rebuild); its MB is the extra peak during the rebuild.\n\n",
+      std::max(1u, std::thread::hardware_concurrency()));
   print_header();
   for (const Case& c : cases) {
     if (quick && c.n >= 1000000) continue;
     int runs = c.n >= 1000000 ? 3 : 5;
     Result v = measure(Lib::vtm, c.task, c.gen, c.n, runs);
+    Result v1 = measure(Lib::vtm_one_thread, c.task, c.gen, c.n, runs);
     Result g = measure(Lib::cgal, c.task, c.gen, c.n, runs);
-    print_row(c.name, c.n, v, g);
+    print_row(c.name, c.n, v, v1, g);
   }
   return 0;
 }

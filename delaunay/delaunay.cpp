@@ -8,6 +8,7 @@
 #include <thread>
 #include <utility>
 
+#include "atomic_view.h"
 #include "predicates.h"
 #include "predicates_filter.h"
 #include "spatial_sort.h"
@@ -119,10 +120,10 @@ bool Delaunay::has_infinite(uint32_t t) const {
 void Delaunay::clear_tets() {
   tets_.clear();
   mark_.clear();
-  free_.clear();
+  seq_.free.clear();
   num_finite_ = 0;
   num_duplicates_ = 0;
-  last_tet_ = 0;
+  seq_.last_tet = 0;
 }
 
 void Delaunay::build(const double* xyz, size_t n, const Options& options) {
@@ -140,7 +141,7 @@ bool Delaunay::rebuild_keeps_order() const {
   // longer; then the order is recomputed). Either way the set of tets is the
   // same; only their numbering and the speed depend on the order.
   return sorted_n_ == num_vertices() && sorted_n_ > 0 &&
-         double(walk_steps_) <= 1.25 * sorted_walk_steps_ + double(sorted_n_);
+         double(walk_steps_) <= 1.25 * sorted_walk_steps_ + double(counted_);
 }
 
 void Delaunay::rebuild(const double* xyz) {
@@ -154,8 +155,9 @@ void Delaunay::rebuild(const double* xyz, const std::function<void(size_t)>& wai
 
 // Sorts the input points into insertion order (the internal numbering),
 // unless resort is false (then ids_ already holds an order), then inserts
-// them one by one. With wait_for, the points are read in insertion order as
-// they are needed, after wait_for(k) has said the first k are final.
+// them round by round: one by one, or the large rounds in parallel. With
+// wait_for, the points are read in insertion order as they are needed,
+// after wait_for(k) has said the first k are final.
 void Delaunay::triangulate(const double* input_xyz, bool resort,
                            const std::function<void(size_t)>* wait_for) {
   const size_t n = num_vertices();
@@ -167,10 +169,9 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
       check_finite(input_xyz, 0, n);
       wait_for = nullptr;
     }
-    brio_hilbert_order(input_xyz, n, options_.seed, order_);
+    brio_hilbert_order(input_xyz, n, options_.seed, order_, &round_ends_, &keys_);
     ids_.assign(order_.begin(), order_.end());
   }
-  walk_steps_ = 0;
   slot_.resize(n);
   for (size_t u = 0; u < n; ++u) {
     slot_[ids_[u]] = uint32_t(u);
@@ -184,7 +185,8 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
   if (!wait_for) fetch(n);
   dup_.resize(n);
   for (size_t i = 0; i < n; ++i) dup_[i] = uint32_t(i);
-  rng_ = options_.seed * 0x9E3779B97F4A7C15ull + 0x2545F4914F6CDD1Dull;
+  seq_.rng = options_.seed * 0x9E3779B97F4A7C15ull + 0x2545F4914F6CDD1Dull;
+  seq_.walk_steps = 0;
   // About 6.5 tetrahedra per vertex for well-spread points; reserving avoids
   // the doubling peaks of vector growth.
   // (7.03 for jittered grids, so 7.3 leaves room.)
@@ -192,16 +194,35 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
   tets_.reserve(8 * expect);
   mark_.reserve(expect);
 
-  for (size_t u = start(); u < n; ++u) {
-    if (u >= fetched_) fetch(u + 1);  // a batch at a time
-    if ((u & 4095) == 0 && interrupt_) interrupt_();
-    insert_vertex(uint32_t(u));
-    if (options_.check_each_insertion) {
-      std::string problem = check(true);
-      if (!problem.empty())
-        throw Error("internal error after inserting point " + std::to_string(ids_[u]) + ": " +
-                    problem);
+  unsigned threads = options_.threads ? options_.threads : std::thread::hardware_concurrency();
+  threads = std::max(1u, std::min(threads, 8u));
+  walk_steps_ = 0;
+  counted_ = 0;
+  size_t u = start(), previous = 0;
+  for (size_t r = 0; r < round_ends_.size(); ++r) {
+    const size_t begin = r ? round_ends_[r - 1] : 0, end = round_ends_[r];
+    const bool big = end - begin >= kParallelRound;
+    const uint64_t steps_before = seq_.walk_steps;
+    if (big && !options_.check_each_insertion && u < end) {
+      insert_round_in_zones(u, end, previous, threads);
+      u = end;
     }
+    for (; u < end; ++u) {
+      if (u >= fetched_) fetch(u + 1);  // a batch at a time
+      if ((u & 4095) == 0 && interrupt_) interrupt_();
+      insert_vertex(uint32_t(u));
+      if (options_.check_each_insertion) {
+        std::string problem = check(true);
+        if (!problem.empty())
+          throw Error("internal error after inserting point " + std::to_string(ids_[u]) + ": " +
+                      problem);
+      }
+    }
+    if (!big) {  // only walks that do not depend on the thread count
+      walk_steps_ += seq_.walk_steps - steps_before;
+      counted_ = end;
+    }
+    previous = begin;
   }
   // A twin that handed its place to a smaller index may have twins of its
   // own pointing at it: point every duplicate at the kept vertex.
@@ -211,6 +232,7 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
     dup_[v] = kept;
   }
   num_tets_hint_ = std::max(num_tets_hint_, num_tet_slots());
+
   if (resort) {
     sorted_n_ = n;
     sorted_walk_steps_ = double(walk_steps_);
@@ -219,18 +241,20 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
   wait_for_ = nullptr;
 }
 
-void Delaunay::fetch(size_t end) {
-  if (end <= fetched_) return;
+void Delaunay::fetch(size_t end) { fetch_run(&fetched_, end, num_vertices()); }
+
+void Delaunay::fetch_run(size_t* cursor, size_t end, size_t limit) {
+  if (end <= *cursor) return;
   // In batches: one wait per 256 points keeps the waiting cheap.
-  end = std::min(num_vertices(), std::max(end, fetched_ + 256));
+  end = std::min(limit, std::max(end, *cursor + 256));
   if (wait_for_) (*wait_for_)(end);
-  for (size_t u = fetched_; u < end; ++u) {
+  for (size_t u = *cursor; u < end; ++u) {
     const double* p = source_ + 3 * size_t(ids_[u]);
     if (wait_for_ && !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])))
       throw Error("point " + std::to_string(ids_[u]) + " has a non-finite coordinate");
     std::copy(p, p + 3, verts_[u].p);
   }
-  fetched_ = end;
+  *cursor = end;
 }
 
 // Finds four affinely independent points, early in the insertion order,
@@ -302,15 +326,15 @@ size_t Delaunay::start() {
                     4 * ghosts[h] + slot_of(ghosts[h], v[f]));
   for (int k = 0; k < 4; ++k) verts_[v[k]].tet = t0;
   num_finite_ = 1;
-  last_tet_ = t0;
+  seq_.last_tet = t0;
   return 4;
 }
 
 uint32_t Delaunay::new_tet() {
   uint32_t t;
-  if (!free_.empty()) {
-    t = free_.back();
-    free_.pop_back();
+  if (!seq_.free.empty()) {
+    t = seq_.free.back();
+    seq_.free.pop_back();
   } else {
     t = uint32_t(mark_.size());
     tets_.resize(tets_.size() + 8);
@@ -414,30 +438,34 @@ uint32_t Delaunay::locate(uint32_t v, uint32_t t) {
   }
   uint32_t came_from = kNone;
   for (;;) {
-    const uint32_t* tv = T + 8 * size_t(t);
-    const double* q[4] = {at(tv[0]), at(tv[1]), at(tv[2]), at(tv[3])};
-    const int first = int(xorshift(rng_) & 3);
-    uint32_t next = kNone;
-    for (int k = 0; k < 4; ++k) {
-      const int f = (first + k) & 3;
-      const uint32_t n = tv[4 + f] >> 2;
-      if (n == came_from) continue;
-      const double* saved = q[f];
-      q[f] = p;
-      int o = detail::orient3d_filter(q[0], q[1], q[2], q[3]);
-      if (o == 0) o = orient3d(q[0], q[1], q[2], q[3]);
-      q[f] = saved;
-      if (o < 0) {
-        next = n;
-        break;
-      }
-    }
-    ++walk_steps_;
+    const uint32_t next = walk_step(t, p, came_from, seq_.rng);
+    ++seq_.walk_steps;
     if (next == kNone) return t;
     if (mark[next] & kGhostFlag) return next;
     came_from = t;
     t = next;
   }
+}
+
+// One step of the walk from finite tet t toward p, never back to
+// came_from: the neighbour across the first facet, from a random one, that
+// has p strictly beyond it; kNone when p is in the closure of t.
+uint32_t Delaunay::walk_step(uint32_t t, const double* p, uint32_t came_from, uint64_t& rng) const {
+  const uint32_t* tv = tets_.data() + 8 * size_t(t);
+  const double* q[4] = {at(tv[0]), at(tv[1]), at(tv[2]), at(tv[3])};
+  const int first = int(xorshift(rng) & 3);
+  for (int k = 0; k < 4; ++k) {
+    const int f = (first + k) & 3;
+    const uint32_t n = tv[4 + f] >> 2;
+    if (n == came_from) continue;
+    const double* saved = q[f];
+    q[f] = p;
+    int o = detail::orient3d_filter(q[0], q[1], q[2], q[3]);
+    if (o == 0) o = orient3d(q[0], q[1], q[2], q[3]);
+    q[f] = saved;
+    if (o < 0) return n;
+  }
+  return kNone;
 }
 
 // ---------------------------------------------------------------------------
@@ -463,12 +491,12 @@ uint32_t Delaunay::insert(const double p[3]) {
 // choose slots for the new tets, and make them, glued to the outside and to
 // each other.
 bool Delaunay::insert_vertex(uint32_t v) {
-  const uint32_t t0 = locate(v, last_tet_);
+  const uint32_t t0 = locate(v, seq_.last_tet);
   if (!(mark_[t0] & kGhostFlag) && merge_duplicate(v, t0)) return false;
-  const Cavity cavity = find_cavity(v, t0);
-  const uint32_t* const made = slots_for_new_tets(cavity);
-  release_cavity_vertices(cavity.vertices, made);
-  const size_t finite_made = make_new_tets(v, made, cavity);
+  const Cavity cavity = find_cavity<false>(seq_, v, t0);
+  const uint32_t* const made = slots_for_new_tets<false>(seq_, cavity);
+  release_cavity_vertices<false>(seq_, cavity.vertices, made);
+  const size_t finite_made = make_new_tets<false>(seq_, v, made, cavity);
   num_finite_ = num_finite_ + finite_made - (cavity.tets - cavity.ghosts);
   return true;
 }
@@ -498,26 +526,50 @@ bool Delaunay::merge_duplicate(uint32_t v, uint32_t t0) {
   return false;
 }
 
-// Room in the scratch buffers of the cavity search for the given counts of
-// cavity tets, boundary facets and local vertices.
-void Delaunay::reserve_cavity(size_t tets, size_t facets, size_t vertices) {
-  grow(cavity_, tets);
-  grow(boundary_, facets);
-  grow(local_verts_, vertices);
-  grow(first_facet_, vertices);
+namespace {
+
+// Room in an inserter's scratch buffers of the cavity search for the given
+// counts of cavity tets, boundary facets and local vertices.
+template <class Inserter>
+void reserve_cavity(Inserter& w, size_t tets, size_t facets, size_t vertices) {
+  grow(w.cavity, tets);
+  grow(w.boundary, facets);
+  grow(w.local_verts, vertices);
+  grow(w.first_facet, vertices);
 }
 
+// A flag byte or a vertex's tet hint, read or written by its owner:
+// atomically in a round in zones (another zone may read the zone bits of a
+// border tet, or a hint, meanwhile), plainly otherwise.
+template <bool kParallel, class T>
+T get_shared(T& x) {
+  if constexpr (kParallel) return detail::load_relaxed(x);
+  return x;
+}
+template <bool kParallel, class T>
+void set_shared(T& x, T value) {
+  if constexpr (kParallel)
+    detail::store_relaxed(x, value);
+  else
+    x = value;
+}
+
+}  // namespace
+
 // The cavity of v: breadth-first search from t0 over tets in conflict,
-// marked kInCavity, into cavity_; neighbours found not in conflict are
+// marked kInCavity, into w.cavity; neighbours found not in conflict are
 // marked kOutside (so that a second cavity facet against them needs no
 // second test). Each facet of a cavity tet whose other side is not in
-// conflict is a boundary facet; it is recorded right away, in boundary_, as
-// the new tet it will carry: the cavity tet's vertices with v in place of
-// the vertex opposite the facet, permuted evenly so that v is in slot 3 and
-// the facet opposite v (slot 3) faces the outside tet, whose facet
+// conflict is a boundary facet; it is recorded right away, in w.boundary,
+// as the new tet it will carry: the cavity tet's vertices with v in place
+// of the vertex opposite the facet, permuted evenly so that v is in slot 3
+// and the facet opposite v (slot 3) faces the outside tet, whose facet
 // reference is kept too. The boundary's vertices get local numbers, listed
-// in local_verts_ with their first facet in first_facet_.
-Delaunay::Cavity Delaunay::find_cavity(uint32_t v, uint32_t t0) {
+// in w.local_verts with their first facet in w.first_facet. In a zone (t0
+// in it), a cavity tet with a neighbour of another zone stops the search,
+// blocked, before any test.
+template <bool kParallel>
+Delaunay::Cavity Delaunay::find_cavity(Inserter& w, uint32_t v, uint32_t t0) {
   // The even permutations taking slot f to slot 3: swap(f, 3) then swap
   // two of the remaining slots. New slot j takes old slot kToBack[f][j].
   static constexpr int kToBack[4][3] = {{3, 2, 1}, {2, 3, 0}, {1, 0, 3}, {0, 1, 2}};
@@ -527,23 +579,23 @@ Delaunay::Cavity Delaunay::find_cavity(uint32_t v, uint32_t t0) {
   // The buffers are used through raw pointers and counts, grown (rarely)
   // before each cavity tet is processed, which adds at most 4 cavity tets,
   // 4 boundary facets and 12 local vertices.
-  reserve_cavity(64, 64, 64);
-  uint32_t* cav = cavity_.data();
-  Facet* bnd = boundary_.data();
-  uint32_t* loc = local_verts_.data();
-  uint32_t* first_of = first_facet_.data();
+  reserve_cavity(w, 64, 64, 64);
+  uint32_t* cav = w.cavity.data();
+  Facet* bnd = w.boundary.data();
+  uint32_t* loc = w.local_verts.data();
+  uint32_t* first_of = w.first_facet.data();
   size_t nc = 0, nb = 0, m = 0;
   cav[nc++] = t0;
-  mark[t0] |= kInCavity;
-  size_t cav_cap = cavity_.size(), bnd_cap = boundary_.size(), loc_cap = local_verts_.size();
+  set_shared<kParallel>(mark[t0], uint8_t(get_shared<kParallel>(mark[t0]) | kInCavity));
+  size_t cav_cap = w.cavity.size(), bnd_cap = w.boundary.size(), loc_cap = w.local_verts.size();
   for (size_t i = 0; i < nc; ++i) {
     if (cav_cap < nc + 4 || bnd_cap < nb + 4 || loc_cap < m + 12) {
-      reserve_cavity(nc + 4, nb + 4, m + 12);
-      cav = cavity_.data();
-      bnd = boundary_.data();
-      loc = local_verts_.data();
-      first_of = first_facet_.data();
-      cav_cap = cavity_.size(), bnd_cap = boundary_.size(), loc_cap = local_verts_.size();
+      reserve_cavity(w, nc + 4, nb + 4, m + 12);
+      cav = w.cavity.data();
+      bnd = w.boundary.data();
+      loc = w.local_verts.data();
+      first_of = w.first_facet.data();
+      cav_cap = w.cavity.size(), bnd_cap = w.boundary.size(), loc_cap = w.local_verts.size();
     }
     const uint32_t t = cav[i];
     const uint32_t* tv = T + 8 * size_t(t);
@@ -553,10 +605,16 @@ Delaunay::Cavity Delaunay::find_cavity(uint32_t v, uint32_t t0) {
     // (The four neighbours of a tet are distinct tets.)
     uint8_t mk[4];
     bool conflict[4];
+    if constexpr (kParallel) {  // another zone's tet: put the point aside
+      for (int f = 0; f < 4; ++f) {
+        mk[f] = detail::load_relaxed(mark[tv[4 + f] >> 2]);
+        if ((mk[f] & kZoneBits) != w.zone) return Cavity{nc, 0, nb, m, true};
+      }
+    }
     VTM_UNROLL4
     for (int f = 0; f < 4; ++f) {
       const uint32_t n = tv[4 + f] >> 2;
-      mk[f] = mark[n];
+      if constexpr (!kParallel) mk[f] = mark[n];
       conflict[f] = false;
       if (!(mk[f] & (kInCavity | kOutside)))
         conflict[f] =
@@ -573,7 +631,7 @@ Delaunay::Cavity Delaunay::find_cavity(uint32_t v, uint32_t t0) {
       const bool joins = untested & conflict[f];
       const bool boundary = !(mk[f] & kInCavity) & !joins;
       // Tested now: kInCavity (1) if in conflict, else kOutside (2).
-      mark[n] = uint8_t(mk[f] | (untested * (2 - int(conflict[f]))));
+      set_shared<kParallel>(mark[n], uint8_t(mk[f] | (untested * (2 - int(conflict[f])))));
       cav[nc] = n;
       nc += joins;
       if (!boundary) continue;
@@ -587,7 +645,7 @@ Delaunay::Cavity Delaunay::find_cavity(uint32_t v, uint32_t t0) {
       for (int j = 0; j < 3; ++j) {
         const uint32_t x = tv[perm[j]];
         F.v[j] = x;
-        uint32_t& id = local_id(x);
+        uint32_t& id = local_id<kParallel>(w, x);
         const bool fresh = id == kNone;
         const uint32_t number = fresh ? uint32_t(m) : id;
         id = number;
@@ -600,48 +658,70 @@ Delaunay::Cavity Delaunay::find_cavity(uint32_t v, uint32_t t0) {
     }
   }
   size_t ghosts = 0;
-  for (size_t i = 0; i < nc; ++i) ghosts += (mark[cav[i]] & kGhostFlag) != 0;
-  return Cavity{nc, ghosts, nb, m};
+  for (size_t i = 0; i < nc; ++i) ghosts += (get_shared<kParallel>(mark[cav[i]]) & kGhostFlag) != 0;
+  return Cavity{nc, ghosts, nb, m, false};
 }
 
-// Slots for the new tets, one per boundary facet, into created_: the
+// Slots for the new tets, one per boundary facet, into w.created: the
 // cavity's own first (the nearest in memory), then free ones, then new ones
-// at the end. Left-over cavity slots are freed.
-uint32_t* Delaunay::slots_for_new_tets(const Cavity& cavity) {
+// at the end (in a parallel round, from the thread's run of fresh slots;
+// null when the round has none left). Left-over cavity slots are freed.
+template <bool kParallel>
+uint32_t* Delaunay::slots_for_new_tets(Inserter& w, const Cavity& cavity) {
   const size_t nc = cavity.tets, nb = cavity.facets;
-  const uint32_t* const cav = cavity_.data();
-  grow(created_, nb);
-  uint32_t* const made = created_.data();
+  const uint32_t* const cav = w.cavity.data();
+  grow(w.created, nb);
+  uint32_t* const made = w.created.data();
   size_t k = 0;
   for (; k < nb && k < nc; ++k) made[k] = cav[k];
-  for (; k < nb && !free_.empty(); ++k) {
-    made[k] = free_.back();
-    free_.pop_back();
-  }
-  if (k < nb) {
-    const size_t first = mark_.size();
-    tets_.resize(tets_.size() + 8 * (nb - k));
-    mark_.resize(first + (nb - k));
-    for (size_t s = first; k < nb; ++k, ++s) made[k] = uint32_t(s);
+  if constexpr (kParallel) {  // the zone's free slots, then its fresh ones
+    if (k < nb && w.free.size() + (w.end_slot - w.next_slot) < nb - k) {
+      w.full = true;
+      return nullptr;
+    }
+    for (; k < nb && !w.free.empty(); ++k) {
+      made[k] = w.free.back();
+      w.free.pop_back();
+    }
+    for (; k < nb; ++k) made[k] = w.next_slot++;
+  } else {
+    for (; k < nb && !w.free.empty(); ++k) {
+      made[k] = w.free.back();
+      w.free.pop_back();
+    }
+    if (k < nb) {
+      const size_t first = mark_.size();
+      tets_.resize(tets_.size() + 8 * (nb - k));
+      mark_.resize(first + (nb - k));
+      for (size_t s = first; k < nb; ++k, ++s) made[k] = uint32_t(s);
+    }
   }
   for (size_t i = nb; i < nc; ++i) {
     const uint32_t t = cav[i];
     tets_[8 * size_t(t)] = kFreeMark;
-    mark_[t] = 0;
-    free_.push_back(t);
+    set_shared<kParallel>(mark_[t], uint8_t(kParallel ? w.zone : 0));
+    w.free.push_back(t);
   }
   return made;
 }
 
 // Each of the m cavity boundary vertices now points at a new tet (its old
-// tets may be gone), and gives up its local number.
-void Delaunay::release_cavity_vertices(size_t m, const uint32_t* made) {
-  const uint32_t* const loc = local_verts_.data();
-  const uint32_t* const first_of = first_facet_.data();
+// tets may be gone), and gives up its local number. In a zone, only a
+// vertex whose tet is the zone's: the zone that has a vertex's tet is the
+// only one that can destroy it, so it alone keeps it up to date.
+template <bool kParallel>
+void Delaunay::release_cavity_vertices(Inserter& w, size_t m, const uint32_t* made) {
+  const uint32_t* const loc = w.local_verts.data();
+  const uint32_t* const first_of = w.first_facet.data();
   for (size_t j = 0; j < m; ++j) {
     const uint32_t x = loc[j];
-    local_id(x) = kNone;
-    if (x != kInfinite) verts_[x].tet = made[first_of[j]];
+    local_id<kParallel>(w, x) = kNone;
+    if (x == kInfinite) continue;
+    if constexpr (kParallel) {
+      const uint32_t old = detail::load_relaxed(verts_[x].tet);
+      if ((detail::load_relaxed(mark_[old]) & kZoneBits) != w.zone) continue;
+    }
+    set_shared<kParallel>(verts_[x].tet, made[first_of[j]]);
   }
 }
 
@@ -657,21 +737,26 @@ void Delaunay::release_cavity_vertices(size_t m, const uint32_t* made) {
 // vertices (a point seeing much of a large hull, or the centre of many
 // cospherical points) would need a huge table; it is paired by sorting
 // instead (pair_by_sorting).
-size_t Delaunay::make_new_tets(uint32_t v, const uint32_t* made, const Cavity& cavity) {
+template <bool kParallel>
+size_t Delaunay::make_new_tets(Inserter& w, uint32_t v, const uint32_t* made,
+                               const Cavity& cavity) {
   const size_t nb = cavity.facets, m = cavity.vertices;
   uint32_t* const T = tets_.data();
   uint8_t* const mark = mark_.data();
-  Facet* const bnd = boundary_.data();
+  Facet* const bnd = w.boundary.data();
   const bool use_table = m <= kTableMaxVertices;
   int shift = 0;
   while (use_table && (size_t(1) << shift) < m) ++shift;
   const size_t table_size = use_table ? m << shift : 0;
-  if (edge_table_.size() < table_size) edge_table_.resize(table_size, 0u);
-  uint32_t* const table = edge_table_.data();
+  if (w.edge_table.size() < table_size) w.edge_table.resize(table_size, 0u);
+  uint32_t* const table = w.edge_table.data();
   auto edge = [shift](uint32_t a, uint32_t b) {
     const uint32_t swap = (a ^ b) & (0u - uint32_t(b < a));  // min, max without a branch
     return ((a ^ swap) << shift) | (b ^ swap);
   };
+  // In a zone, the tets keep their zone bits.
+  const uint8_t keep = kParallel ? uint8_t(kGhostFlag | kZoneBits) : kGhostFlag;
+  const uint8_t zone = kParallel ? w.zone : 0;
   size_t finite_made = 0;
   uint32_t last = made[0];
   for (size_t i = 0; i < nb; ++i) {
@@ -684,9 +769,10 @@ size_t Delaunay::make_new_tets(uint32_t v, const uint32_t* made, const Cavity& c
     tv[3] = v;
     tv[7] = F.out;
     T[8 * size_t(F.out >> 2) + 4 + (F.out & 3)] = 4 * t + 3;
-    mark[F.out >> 2] &= kGhostFlag;  // the outside tet: done with it
+    uint8_t& outside = mark[F.out >> 2];  // the outside tet: done with it
+    set_shared<kParallel>(outside, uint8_t(get_shared<kParallel>(outside) & keep));
     const bool ghost = (F.v[0] == kInfinite) | (F.v[1] == kInfinite) | (F.v[2] == kInfinite);
-    mark[t] = ghost ? kGhostFlag : 0;
+    set_shared<kParallel>(mark[t], uint8_t((ghost ? kGhostFlag : 0) | zone));
     finite_made += !ghost;
     last = ghost ? last : t;
     if (!use_table) continue;
@@ -713,10 +799,15 @@ size_t Delaunay::make_new_tets(uint32_t v, const uint32_t* made, const Cavity& c
     table[F.local[1]] = 0;
     table[F.local[2]] = 0;
   }
-  last_tet_ = last;
-  verts_[v].tet = last;
+  w.last_tet = last;
+  set_shared<kParallel>(verts_[v].tet, last);
   return finite_made;
 }
+
+template Delaunay::Cavity Delaunay::find_cavity<true>(Inserter&, uint32_t, uint32_t);
+template uint32_t* Delaunay::slots_for_new_tets<true>(Inserter&, const Cavity&);
+template void Delaunay::release_cavity_vertices<true>(Inserter&, size_t, const uint32_t*);
+template size_t Delaunay::make_new_tets<true>(Inserter&, uint32_t, const uint32_t*, const Cavity&);
 
 // Glues facets 0, 1, 2 of the nb new tets made[i] (vertices bnd[i].v, the
 // new vertex in slot 3) to each other: the two facets on each edge of the

@@ -23,6 +23,17 @@
 //     |p|^2, ordered by the lexicographic order of the coordinates: the
 //     result is a valid Delaunay tetrahedralization with no flat tetrahedron,
 //     and it does not depend on the insertion order or on the input indices.
+//  6. Zones (parallel_insert.cpp): each BRIO round of at least
+//     kParallelRound points is cut into zones, runs of the Hilbert curve;
+//     at the start of the round every tet is given the zone of its first
+//     vertex. A zone's points are inserted touching only the zone's tets,
+//     and a point whose walk or cavity meets another zone's tet is put
+//     aside; so the tets along the zones' borders do not change during the
+//     round, and each zone's insertions do not depend on the others'. The
+//     zones run on as many threads as there are (Options::threads), then
+//     the points put aside are inserted one by one. The zones depend on the
+//     points only, never on the thread count: the tets and their numbering
+//     are the same on any count.
 //
 // Data layout: flat arrays. Tetrahedron t has vertices tet_vertex(t, 0..3),
 // positively oriented (orient3d > 0 for finite ones, see predicates.h), and
@@ -34,10 +45,12 @@
 // memory; the API speaks input indices only.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -64,8 +77,12 @@ struct Options {
   uint64_t seed = 0;
   // Check the data structure's invariants (symmetric adjacency, positive
   // orientation, conflict-free cavities) after every insertion. Very slow:
-  // for tests on small inputs.
+  // for tests on small inputs (it makes the insertion sequential).
   bool check_each_insertion = false;
+  // Threads that insert the large insertion rounds together (at most 8; 0:
+  // as many as the hardware runs). The result does not depend on it: the
+  // same tets, numbered the same, on any count (step 6 above: zones).
+  unsigned threads = 1;
 };
 
 // The circumcenter of the tetrahedron (a, b, c, d), 3 doubles each, in
@@ -186,41 +203,100 @@ class Delaunay {
 
  private:
   static constexpr uint32_t kFreeMark = 0xFFFFFFFEu;
+  // Rounds of at least this many points are inserted in zones.
+  static constexpr size_t kParallelRound = 16384;
 
   // In the private part, vertex numbers are internal (insertion order).
   void clear_tets();
   bool has_infinite(uint32_t t) const;  // for live tets: is_ghost without the free check
   const double* at(uint32_t u) const { return verts_[u].p; }
-  uint32_t& local_id(uint32_t u) {
-    return u == kInfinite ? infinite_local_id_ : verts_[u].local_id;
-  }
   uint32_t input_id(uint32_t u) const { return u == kInfinite ? kInfinite : ids_[u]; }
   void triangulate(const double* input_xyz, bool resort,
                    const std::function<void(size_t)>* wait_for);
   // Copies the input points of insertion positions [fetched_, end) and
   // more (a batch) into verts_, after waiting for them when streamed.
   void fetch(size_t end);
+  // The same for positions [*cursor, end) of a run that ends at limit.
+  void fetch_run(size_t* cursor, size_t end, size_t limit);
   size_t start();
   void ring(uint32_t u, std::vector<uint32_t>& out) const;
+
+  // A cavity boundary facet as the new tet it carries: its three vertices
+  // (then the new vertex in slot 3) and the outside tet's facet reference.
+  struct Facet {
+    uint32_t v[3];
+    uint32_t out;
+    uint32_t local[3];  // local numbers of v[], then edge-table entries
+  };
+  // What a sequence of insertions owns (the sequential one, or a zone's):
+  // the scratch buffers of one insertion, kept to avoid reallocation (used
+  // through raw pointers and counts: their sizes are capacities, grown by
+  // doubling), its free slots and its walk.
+  struct Inserter {
+    std::vector<uint32_t> cavity;  // the tets in conflict
+    std::vector<Facet> boundary;
+    std::vector<uint32_t> created;      // the new tets' slots
+    std::vector<uint32_t> local_verts;  // the cavity's vertices
+    std::vector<uint32_t> first_facet;  // per cavity vertex: the first boundary facet holding it
+    std::vector<uint32_t> edge_table;   // XOR of the 2 facet refs per local edge, 0 when unused
+    std::vector<uint32_t> free;         // free tet slots
+    uint32_t infinite_local_id = kNone;
+    uint32_t last_tet = 0;  // where the next walk starts
+    uint64_t rng = 0;       // state of the walk's coin
+    uint64_t walk_steps = 0;
+    // Zones only (an inserter per zone). The cavity vertices' local
+    // numbers (the sequential insertion keeps them in the vertex records,
+    // which zones share), the zone's bits in the flag bytes, the points put
+    // aside, its fresh slots [next_slot, end_slot), and its points.
+    std::vector<uint32_t> local_id;
+    uint8_t zone = 0;
+    std::vector<uint32_t> deferred;
+    uint32_t next_slot = 0, end_slot = 0;
+    bool full = false;          // no slot left: the zone's other points wait too
+    size_t begin = 0, end = 0;  // positions of its points
+    size_t fetched = 0;         // its points copied before this position
+    int64_t finite_change = 0;
+  };
   uint32_t locate(uint32_t u, uint32_t start);
+  uint32_t walk_step(uint32_t t, const double* p, uint32_t came_from, uint64_t& rng) const;
   bool insert_vertex(uint32_t u);
-  // The steps of insert_vertex (delaunay.cpp says what each does).
+  // The steps of insert_vertex (delaunay.cpp says what each does), alone
+  // (kParallel false) or in a zone, beside other zones.
   struct Cavity {
-    size_t tets, ghosts;  // in cavity_, and how many of them are ghosts
-    size_t facets;        // boundary facets, in boundary_
-    size_t vertices;      // boundary vertices, in local_verts_
+    size_t tets, ghosts;  // in cavity, and how many of them are ghosts
+    size_t facets;        // boundary facets, in boundary
+    size_t vertices;      // boundary vertices, in local_verts
+    bool blocked;         // in a zone: a tet of another zone was met
   };
   bool merge_duplicate(uint32_t u, uint32_t t0);
-  void reserve_cavity(size_t tets, size_t facets, size_t vertices);
-  Cavity find_cavity(uint32_t u, uint32_t t0);
-  uint32_t* slots_for_new_tets(const Cavity& cavity);
-  void release_cavity_vertices(size_t m, const uint32_t* made);
-  size_t make_new_tets(uint32_t u, const uint32_t* made, const Cavity& cavity);
+  template <bool kParallel>
+  uint32_t& local_id(Inserter& w, uint32_t u) {
+    if (u == kInfinite) return w.infinite_local_id;
+    return kParallel ? w.local_id[u] : verts_[u].local_id;
+  }
+  template <bool kParallel>
+  Cavity find_cavity(Inserter& w, uint32_t u, uint32_t t0);
+  template <bool kParallel>
+  uint32_t* slots_for_new_tets(Inserter& w, const Cavity& cavity);
+  template <bool kParallel>
+  void release_cavity_vertices(Inserter& w, size_t m, const uint32_t* made);
+  template <bool kParallel>
+  size_t make_new_tets(Inserter& w, uint32_t u, const uint32_t* made, const Cavity& cavity);
   bool in_conflict(uint32_t t, uint32_t u) const;
   bool finite_conflict(const uint32_t* tv, uint32_t u, const double* p) const;
   bool ghost_conflict(uint32_t t, uint32_t u) const;
   int insphere_perturbed(uint32_t a, uint32_t b, uint32_t c, uint32_t d, uint32_t e) const;
   uint32_t new_tet();
+  // Zones (parallel_insert.cpp). Positions [lo, hi) of one round, after
+  // the round [prev_lo, lo): the walks start near the previous round's
+  // points at the same place on the curve.
+  void insert_round_in_zones(size_t lo, size_t hi, size_t prev_lo, unsigned threads);
+  void assign_zones(size_t lo, size_t hi, unsigned zones);
+  void insert_zone(Inserter& w, size_t lo, size_t prev_lo, size_t hi);
+  int insert_in_zone(Inserter& w, uint32_t u, uint32_t start);
+  uint32_t locate_in_zone(Inserter& w, uint32_t u, uint32_t start);
+  void abandon(Inserter& w, const Cavity& cavity);
+
   // The neighbour slot of facet reference r (tet * 4 + facet), and the
   // vertex opposite that facet.
   uint32_t& neighbor_slot(uint32_t r) { return tets_[8 * size_t(r >> 2) + 4 + (r & 3)]; }
@@ -240,51 +316,66 @@ class Delaunay {
   std::vector<Vertex> verts_;   // internal order
   std::vector<uint32_t> ids_;   // internal -> input index
   std::vector<uint32_t> slot_;  // input index -> internal
+  // A vector that leaves new elements uninitialised, for the tet records: a
+  // round in zones sizes the array for the whole round at once, and zeroing
+  // it would touch every page twice.
+  template <class T>
+  struct NoInit : std::allocator<T> {
+    template <class U>
+    struct rebind {
+      using other = NoInit<U>;
+    };
+    NoInit() = default;
+    template <class U>
+    NoInit(const NoInit<U>&) {}
+    template <class U>
+    void construct(U* p) {
+      ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+      ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+  };
   // 8 per tet: 4 vertex indices, then 4 neighbour references; one 32-byte
   // record, so a tet's vertices and neighbours share a cache line.
-  std::vector<uint32_t> tets_;
+  std::vector<uint32_t, NoInit<uint32_t>> tets_;
   // 1 flag byte per tet: kGhostFlag for ghosts, and during an insertion
-  // kInCavity / kOutside for the tets the cavity search has tested.
+  // kInCavity / kOutside for the tets the cavity search has tested; in a
+  // round in zones, the tet's zone + 1 in the high 4 bits (left over after
+  // it, and ignored).
   static constexpr uint8_t kInCavity = 1, kOutside = 2, kGhostFlag = 4;
+  static constexpr uint8_t kZoneBits = 0xF0;
+  static constexpr int kZoneShift = 4;
   std::vector<uint8_t> mark_;
-  std::vector<uint32_t> dup_;   // kept twin per input index (input index)
-  std::vector<uint32_t> free_;  // free tet slots
+  std::vector<uint32_t> dup_;  // kept twin per input index (input index)
   size_t num_finite_ = 0;
   size_t num_duplicates_ = 0;
-  uint32_t last_tet_ = 0;  // where the next walk starts
-  uint64_t rng_ = 0;       // state of the walk's coin
   Options options_;
 
-  // Scratch buffers of one insertion, kept to avoid reallocation. The
-  // insertion uses them through raw pointers and its own counts: their
-  // sizes are capacities (grown by doubling), not element counts.
-  std::vector<uint32_t> cavity_;  // the tets in conflict
-  // A cavity boundary facet as the new tet it carries: its three vertices
-  // (then the new vertex in slot 3) and the outside tet's facet reference.
-  struct Facet {
-    uint32_t v[3];
-    uint32_t out;
-    uint32_t local[3];  // local numbers of v[], then edge-table entries
-  };
-  std::vector<Facet> boundary_;
+  Inserter seq_;                 // the sequential insertion's
+  std::vector<Inserter> zones_;  // a round's, one per zone
+  // Per input index: its Hilbert key at the last sort (zones are runs of
+  // keys), and during a round in zones, whether a thread failed.
+  std::vector<uint32_t> keys_;
+  std::atomic<bool>* abort_ = nullptr;
   // Largest cavity vertex count paired with the edge table (2048 << 11
   // entries, 16 MB); larger cavities are paired by sorting.
   static constexpr size_t kTableMaxVertices = 2048;
   void pair_by_sorting(const uint32_t* made, const Facet* bnd, size_t nb);
-  std::vector<uint32_t> created_;  // the new tets' slots
-  uint32_t infinite_local_id_ = kNone;
-  std::vector<uint32_t> local_verts_;  // the cavity's vertices
-  std::vector<uint32_t> first_facet_;  // per cavity vertex: the first boundary facet holding it
-  std::vector<uint32_t> edge_table_;   // XOR of the 2 facet refs per local edge, 0 when unused
   std::vector<uint32_t> order_;
+  std::vector<size_t> round_ends_;  // of the insertion order's BRIO rounds
   mutable std::vector<uint32_t> ring_;
   size_t num_tets_hint_ = 0;  // largest slot count seen, to size the reserve
   // Reuse of the insertion order by rebuild(): the vertex count when ids_
   // was last sorted (0: not reusable), the walk steps of that triangulation,
-  // and those of the last one.
+  // and those of the last one. Only the walks of the rounds too small to be
+  // parallel count (their number: counted_), so that the choice does not
+  // depend on the thread count.
   size_t sorted_n_ = 0;
   double sorted_walk_steps_ = 0;
   uint64_t walk_steps_ = 0;
+  size_t counted_ = 0;
   // The points being triangulated and how many of them (in insertion
   // order) have been copied; set only during build() and rebuild().
   const double* source_ = nullptr;

@@ -89,8 +89,10 @@ uint64_t hilbert_index(uint32_t x, uint32_t y, uint32_t z, int bits) {
   return h;
 }
 
-void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<uint32_t>& order) {
+void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<uint32_t>& order,
+                        std::vector<size_t>* round_ends, std::vector<uint32_t>* keys) {
   order.resize(n);
+  if (round_ends) round_ends->clear();
   if (n == 0) return;
 
   // Bounding cube of the points, so the curve is not stretched.
@@ -130,6 +132,17 @@ void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<
   }
   radix_sort(items, 3 * kHilbertBits + 6);
   for (size_t i = 0; i < n; ++i) order[i] = items[i].index;
+  if (keys) {
+    keys->resize(n);
+    const uint64_t curve = (uint64_t(1) << (3 * kHilbertBits)) - 1;
+    for (size_t i = 0; i < n; ++i) (*keys)[items[i].index] = uint32_t(items[i].key & curve);
+  }
+  if (round_ends) {
+    for (size_t i = 1; i < n; ++i)
+      if ((items[i].key >> (3 * kHilbertBits)) != (items[i - 1].key >> (3 * kHilbertBits)))
+        round_ends->push_back(i);
+    round_ends->push_back(n);
+  }
 }
 
 }  // namespace vtm_delaunay

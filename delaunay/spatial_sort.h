@@ -20,8 +20,14 @@ namespace vtm_delaunay {
 // Inputs:  xyz   3n doubles (finite), n points.
 //          seed  shuffle seed; the same seed gives the same order.
 // Output:  order, resized to n: a permutation of 0..n-1.
+//          round_ends (if not null): where each round ends in order, the
+//          last one at n.
+//          keys (if not null): per point, its index along the curve; each
+//          round lists its points by increasing key.
 // Complexity: O(n) (radix sort on 36-bit keys), 32 bytes of scratch per point.
-void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<uint32_t>& order);
+void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<uint32_t>& order,
+                        std::vector<size_t>* round_ends = nullptr,
+                        std::vector<uint32_t>* keys = nullptr);
 
 // Index of the grid cell (x, y, z), each coordinate in [0, 2^bits), along
 // the 3D Hilbert curve of that grid: a number in [0, 2^(3 bits)).

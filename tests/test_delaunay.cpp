@@ -1156,3 +1156,150 @@ TEST_CASE("rebuild streamed: points handed over in insertion order give the same
   D.rebuild(p.data());  // and it can be built again
   CHECK(D.check() == "");
 }
+
+// ===========================================================================
+// Rounds in zones: the large insertion rounds (16384 points and more) run
+// in zones on several threads, and must give the same tets, in the same
+// slots, as on one thread.
+
+namespace {
+
+// Every slot's record (vertices and neighbour references; free slots as
+// such) and every vertex's incident tet: the whole structure, numbering
+// included.
+std::vector<uint32_t> fingerprint(const Delaunay& D) {
+  std::vector<uint32_t> f;
+  for (uint32_t t = 0; t < uint32_t(D.num_tet_slots()); ++t) {
+    if (D.is_free(t)) {
+      f.push_back(kNone);
+      continue;
+    }
+    for (int i = 0; i < 4; ++i) f.push_back(D.tet_vertex(t, i));
+    for (int i = 0; i < 4; ++i) f.push_back(D.tet_neighbor_ref(t, i));
+  }
+  for (uint32_t v = 0; v < uint32_t(D.num_vertices()); ++v) f.push_back(D.vertex_tet(v));
+  return f;
+}
+
+Options on_threads(unsigned threads) {
+  Options o;
+  o.threads = threads;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("zones: the same tets in the same slots on 1, 2, 3 and 8 threads") {
+  struct Input {
+    const char* name;
+    Points p;
+    bool general;  // general position: compared with CGAL too
+  };
+  Points with_twins = dcheck::gen_cube(30000, 21);
+  for (size_t i = 0; i < 600; ++i) {  // exact duplicates, some in the large round
+    const size_t from = (i * 7919) % 30000;
+    with_twins.insert(with_twins.end(), &with_twins[3 * from], &with_twins[3 * from] + 3);
+  }
+  std::vector<Input> inputs;
+  inputs.push_back({"cube", dcheck::gen_cube(40000, 3), true});
+  inputs.push_back({"clusters", dcheck::gen_clusters(40000, 5), true});
+  inputs.push_back({"near sphere", dcheck::gen_near_sphere(30000, 7), true});
+  inputs.push_back({"grid 32^3", dcheck::gen_grid(32), false});
+  inputs.push_back({"integer layers", dcheck::gen_layers(40, 800, 11, true), false});
+  inputs.push_back({"with twins", with_twins, false});
+  for (const Input& in : inputs) {
+    CAPTURE(in.name);
+    Delaunay one;
+    REQUIRE(build_ok(one, in.p, in.name, on_threads(1)));
+    CHECK(one.check() == "");
+    if (in.general) {
+      CHECK(same_as_cgal(one, in.p, in.name));
+    } else {
+      CHECK(valid(one, in.p, in.name));
+    }
+    const std::vector<uint32_t> ref = fingerprint(one);
+    const Points q = moved(in.p, 1e-4, 99);
+    one.rebuild(q.data());
+    const std::vector<uint32_t> ref_moved = fingerprint(one);
+    for (unsigned threads : {2u, 3u, 8u}) {
+      CAPTURE(threads);
+      Delaunay D;
+      REQUIRE(build_ok(D, in.p, in.name, on_threads(threads)));
+      CHECK(fingerprint(D) == ref);
+      D.rebuild(q.data());
+      CHECK(fingerprint(D) == ref_moved);
+    }
+  }
+}
+
+TEST_CASE("zones: a streamed rebuild read by several threads gives the same tets") {
+  Points p = dcheck::gen_ball(60000, 13);
+  const size_t n = npoints(p);
+  const Points q = moved(p, 2e-3, 5);
+  Delaunay plain;
+  plain.build(p.data(), n, on_threads(1));
+  plain.rebuild(q.data());
+  for (unsigned threads : {1u, 2u, 3u}) {
+    CAPTURE(threads);
+    Delaunay streamed;
+    streamed.build(p.data(), n, on_threads(threads));
+    REQUIRE(streamed.rebuild_keeps_order());
+    const std::vector<uint32_t> order = streamed.insertion_order();
+    Points buffer(3 * n, std::numeric_limits<double>::quiet_NaN());
+    std::atomic<size_t> ready{0};
+    std::atomic<size_t> most_asked{0};
+    std::thread producer([&] {
+      for (size_t i = 0; i < n; ++i) {
+        std::copy(&q[3 * size_t(order[i])], &q[3 * size_t(order[i])] + 3,
+                  &buffer[3 * size_t(order[i])]);
+        if (i % 97 == 96 || i + 1 == n) ready.store(i + 1, std::memory_order_release);
+      }
+    });
+    streamed.rebuild(buffer.data(), [&](size_t k) {  // called by every zone's thread
+      size_t seen = most_asked.load();
+      while (seen < k && !most_asked.compare_exchange_weak(seen, k)) {
+      }
+      while (ready.load(std::memory_order_acquire) < k) std::this_thread::yield();
+    });
+    producer.join();
+    CHECK(most_asked.load() == n);
+    CHECK(streamed.check() == "");
+    CHECK(fingerprint(streamed) == fingerprint(plain));
+  }
+}
+
+TEST_CASE("zones: a cancel or a bad point in a round leaves a triangulation to build again") {
+  Points p = dcheck::gen_cube(50000, 17);
+  const size_t n = npoints(p);
+  for (unsigned threads : {1u, 2u}) {
+    CAPTURE(threads);
+    Delaunay D;
+    D.build(p.data(), n, on_threads(threads));
+    const std::vector<uint32_t> ref = fingerprint(D);
+    // The interrupt is called every 4096 insertions, in the rounds in zones
+    // too (by the thread of the first zone): here once in the small rounds
+    // (6,000 points), then at the first zone's points 0, 4096, ...
+    int calls = 0;
+    D.set_interrupt([&calls] { ++calls; });
+    D.rebuild(p.data());
+    CHECK(calls >= 4);
+    calls = 0;
+    D.set_interrupt([&calls] {
+      if (++calls == 3) throw std::runtime_error("cancelled");
+    });
+    CHECK_THROWS_WITH(D.rebuild(p.data()), "cancelled");
+    D.set_interrupt(nullptr);
+    D.rebuild(p.data());
+    CHECK(D.check() == "");
+    CHECK(fingerprint(D) == ref);
+    // A non-finite point read by a zone, when streamed, names its index.
+    Points bad = p;
+    const uint32_t late = D.insertion_order()[n - 10];
+    bad[3 * size_t(late) + 2] = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_WITH_AS(D.rebuild(bad.data(), [](size_t) {}),
+                         ("point " + std::to_string(late) + " has a non-finite coordinate").c_str(),
+                         Error);
+    D.rebuild(p.data());
+    CHECK(D.check() == "");
+  }
+}

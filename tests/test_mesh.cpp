@@ -100,12 +100,13 @@ TEST_CASE("the same input, options and seed give the same mesh, bit for bit") {
 }
 
 TEST_CASE("bit for bit on 1, 2 and 3 threads where every pass is split") {
-  // 9000 vertices: above the sizes where the per-vertex sums (2 x 4096
+  // 20000 vertices: above the sizes where the per-vertex sums (2 x 4096
   // vertices), the vertex graph (4096) and the per-tet passes split between
-  // threads; the 10 iterations include the boundary balancing rounds of
-  // iterations 5 and 10, whose moves the streamed Delaunay must see.
+  // threads, and where the Delaunay's last insertion round (7/8 of the
+  // points) runs in zones; the 10 iterations include the boundary balancing
+  // rounds of iterations 5 and 10, whose moves the streamed Delaunay must see.
   const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
-  vtm::Options o = uniform(9000);
+  vtm::Options o = uniform(20000);
   o.iterations = 10;
   o.threads = 1;
   const vtm::TetMesh a = vtm::mesh(torus, o);

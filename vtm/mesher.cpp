@@ -693,7 +693,9 @@ void optimise_stages(const MeshContext& c, const std::vector<size_t>& stages, si
       }
       n = run.points.size() / 3;
     } else {
-      run.dt.build(run.points.data(), n);
+      vtm_delaunay::Options o;
+      o.threads = threads_or_all(options.threads);  // the same tets on any count
+      run.dt.build(run.points.data(), n, o);
     }
   } catch (const vtm_delaunay::Error& e) {
     throw Error(Error::Code::Internal, std::string("Delaunay: ") + e.what());

@@ -1,4 +1,4 @@
-// `vtm delaunay POINTS [-o OUT.mesh] [--seed S] [-q]`
+// `vtm delaunay POINTS [-o OUT.mesh] [--seed S] [--threads T] [-q]`
 #include <cstdio>
 
 #include "../../delaunay/delaunay.h"
@@ -11,9 +11,10 @@ namespace {
 
 // Triangulates, turning the kernel's errors into input errors about `what`.
 void triangulate(vtm_delaunay::Delaunay& dt, const std::vector<double>& xyz, uint64_t seed,
-                 const std::string& what) {
+                 unsigned threads, const std::string& what) {
   vtm_delaunay::Options options;
   options.seed = seed;
+  options.threads = threads;  // 0: all; the same tets on any count
   try {
     dt.build(xyz.data(), xyz.size() / 3, options);
   } catch (const vtm_delaunay::Error& e) {
@@ -26,6 +27,7 @@ void triangulate(vtm_delaunay::Delaunay& dt, const std::vector<double>& xyz, uin
 int run_delaunay(Args& args) {
   std::string input, output;
   uint64_t seed = 0;
+  unsigned threads = 0;
   bool quiet = false;
   while (!args.done()) {
     std::string a = args.next();
@@ -33,6 +35,8 @@ int run_delaunay(Args& args) {
       output = args.value(a);
     } else if (a == "--seed") {
       seed = uint64_t(args.integer(a, 0, (1ll << 62)));
+    } else if (a == "--threads") {
+      threads = unsigned(args.integer(a, 0, 64));
     } else if (a == "-q" || a == "--quiet") {
       quiet = true;
     } else if (a.size() > 1 && a[0] == '-') {
@@ -49,7 +53,7 @@ int run_delaunay(Args& args) {
   std::vector<double> xyz = read_points(input);
   const double t1 = now_seconds();
   vtm_delaunay::Delaunay dt;
-  triangulate(dt, xyz, seed, input);
+  triangulate(dt, xyz, seed, threads, input);
   const double t2 = now_seconds();
   if (!output.empty()) {
     vtm::TetMesh mesh;

@@ -16,7 +16,7 @@ const char* kHelp =
     "usage: vtm <command> [options]\n"
     "\n"
     "commands:\n"
-    "  delaunay POINTS [-o OUT.mesh] [--seed S] [-q]\n"
+    "  delaunay POINTS [-o OUT.mesh] [--seed S] [--threads T] [-q]\n"
     "                 Delaunay tetrahedralization of a point file (x y z per line,\n"
     "                 or a TetGen .node file); writes Medit .mesh with -o.\n"
     "  inspect SURFACE [-n N | -l H] [--json] [--repair]\n"

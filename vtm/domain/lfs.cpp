@@ -632,7 +632,9 @@ void LocalFeatureSize::build(const Surface& s, const LfsOptions& options) {
       break;
     const size_t n = cs.xyz.size() / 3;
     try {
-      control_.build(cs.xyz.data(), n);
+      vtm_delaunay::Options o;
+      o.threads = threads_or_all(options.threads);  // the same tets on any count
+      control_.build(cs.xyz.data(), n, o);
     } catch (const vtm_delaunay::Error& e) {
       throw Error(Error::Code::BadInput, std::string("local feature size: ") + e.what());
     }

@@ -336,7 +336,9 @@ OdtIteration begin_iteration(OdtState& s, int iteration) {
 void triangulate(OdtState& s, OdtIteration& it) {
   const auto t0 = std::chrono::steady_clock::now();
   if (s.iteration == 1) {
-    s.dt.build(s.points.data(), s.n);
+    vtm_delaunay::Options o;
+    o.threads = s.threads;  // the same tets on any count
+    s.dt.build(s.points.data(), s.n, o);
     it.seconds_delaunay = seconds_since(t0);
   } else if (!s.rebuilt) {
     s.dt.rebuild(s.points.data());
