@@ -12,6 +12,7 @@
 #include "predicates.h"
 #include "predicates_filter.h"
 #include "spatial_sort.h"
+#include "split_run.h"
 
 // Full unrolling of the short fixed-count loops of the cavity search: no
 // loop branches, and the per-facet arrays stay in registers.
@@ -32,26 +33,7 @@ namespace {
 // p is strictly beyond facet f.
 constexpr int kOtherSlots[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
 
-// Calls f(k) for k = 0 .. threads-1, each on its own thread (k = 0 on the
-// calling one). For passes whose parts write disjoint data. An exception
-// (bad_alloc) of any part is rethrown once all have ended.
-template <class F>
-void run_split(unsigned threads, F&& f) {
-  std::vector<std::exception_ptr> errors(threads);
-  auto part = [&](unsigned k) {
-    try {
-      f(k);
-    } catch (...) {
-      errors[k] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned k = 1; k < threads; ++k) pool.emplace_back(part, k);
-  part(0u);
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
-}
+using detail::run_split;
 
 bool same_point(const double* a, const double* b) {
   return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
@@ -161,6 +143,8 @@ void Delaunay::rebuild(const double* xyz, const std::function<void(size_t)>& wai
 void Delaunay::triangulate(const double* input_xyz, bool resort,
                            const std::function<void(size_t)>* wait_for) {
   const size_t n = num_vertices();
+  unsigned threads = options_.threads ? options_.threads : std::thread::hardware_concurrency();
+  threads = std::max(1u, std::min(threads, 8u));
   clear_tets();
   if (resort) {
     sorted_n_ = 0;
@@ -169,20 +153,26 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
       check_finite(input_xyz, 0, n);
       wait_for = nullptr;
     }
-    brio_hilbert_order(input_xyz, n, options_.seed, order_, &round_ends_, &keys_);
+    brio_hilbert_order(input_xyz, n, options_.seed, order_, &round_ends_, &keys_, threads);
     ids_.assign(order_.begin(), order_.end());
   }
   slot_.resize(n);
-  for (size_t u = 0; u < n; ++u) {
-    slot_[ids_[u]] = uint32_t(u);
-    Vertex& vx = verts_[u];
-    vx.tet = kNone;
-    vx.local_id = kNone;
-  }
   source_ = input_xyz;
   wait_for_ = wait_for;
   fetched_ = 0;
-  if (!wait_for) fetch(n);
+  // The vertex records, with their points unless they are streamed.
+  const unsigned setup_threads = n < 65536 ? 1u : threads;
+  run_split(setup_threads, [&](unsigned k) {
+    for (size_t u = n * k / setup_threads; u < n * (k + 1) / setup_threads; ++u) {
+      slot_[ids_[u]] = uint32_t(u);
+      Vertex& vx = verts_[u];
+      vx.tet = kNone;
+      vx.local_id = kNone;
+      if (!wait_for)
+        std::copy(input_xyz + 3 * size_t(ids_[u]), input_xyz + 3 * size_t(ids_[u]) + 3, vx.p);
+    }
+  });
+  if (!wait_for) fetched_ = n;
   dup_.resize(n);
   for (size_t i = 0; i < n; ++i) dup_[i] = uint32_t(i);
   seq_.rng = options_.seed * 0x9E3779B97F4A7C15ull + 0x2545F4914F6CDD1Dull;
@@ -194,8 +184,6 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
   tets_.reserve(8 * expect);
   mark_.reserve(expect);
 
-  unsigned threads = options_.threads ? options_.threads : std::thread::hardware_concurrency();
-  threads = std::max(1u, std::min(threads, 8u));
   walk_steps_ = 0;
   counted_ = 0;
   size_t u = start(), previous = 0;

@@ -26,11 +26,10 @@
 // destroy that tet.
 #include <algorithm>
 #include <atomic>
-#include <exception>
-#include <thread>
 
 #include "atomic_view.h"
 #include "delaunay.h"
+#include "split_run.h"
 
 namespace vtm_delaunay {
 
@@ -203,22 +202,20 @@ void Delaunay::insert_round_in_zones(size_t lo, size_t hi, size_t prev_lo, unsig
   threads = std::max(1u, std::min(threads, zones));
   std::atomic<bool> abort{false};
   abort_ = &abort;
-  std::vector<std::exception_ptr> errors(threads);
-  auto part = [&](unsigned k) {
-    try {
-      for (unsigned z = k; z < zones; z += threads) insert_zone(zones_[z], lo, prev_lo, hi);
-    } catch (...) {
-      errors[k] = std::current_exception();
-      abort.store(true, std::memory_order_relaxed);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned k = 1; k < threads; ++k) pool.emplace_back(part, k);
-  part(0u);
-  for (std::thread& t : pool) t.join();
+  try {
+    detail::run_split(threads, [&](unsigned k) {
+      try {
+        for (unsigned z = k; z < zones; z += threads) insert_zone(zones_[z], lo, prev_lo, hi);
+      } catch (...) {
+        abort.store(true, std::memory_order_relaxed);  // the other zones stop too
+        throw;
+      }
+    });
+  } catch (...) {
+    abort_ = nullptr;
+    throw;
+  }
   abort_ = nullptr;
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
 
   // Back to one thread: the fresh slots the zones did not use are free
   // (after the last zone's, the array ends), then the points put aside.

@@ -1,7 +1,11 @@
 #include "spatial_sort.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <utility>
+
+#include "split_run.h"
 
 namespace vtm_delaunay {
 
@@ -24,24 +28,43 @@ struct KeyedIndex {
   uint32_t index;
 };
 
-// Stable LSD radix sort on the low `key_bits` bits of the keys, 10 bits a pass.
-void radix_sort(std::vector<KeyedIndex>& items, int key_bits) {
-  constexpr int kDigitBits = 10;
+// Stable LSD radix sort on the low `key_bits` bits of the keys, 12 bits a
+// pass, on `threads` threads: each counts, then places, its own contiguous
+// part of the items, after the parts before it within each digit. The
+// order is the one-thread order.
+void radix_sort(std::vector<KeyedIndex>& items, int key_bits, unsigned threads) {
+  constexpr int kDigitBits = 12;
   constexpr size_t kBuckets = size_t(1) << kDigitBits;
-  std::vector<KeyedIndex> other(items.size());
-  std::vector<size_t> count(kBuckets);
+  const size_t n = items.size();
+  auto part = [&](unsigned k) { return std::make_pair(n * k / threads, n * (k + 1) / threads); };
+  std::vector<KeyedIndex> other(n);
+  std::vector<size_t> count(threads * kBuckets);  // thread k's counts at k * kBuckets
   for (int shift = 0; shift < key_bits; shift += kDigitBits) {
     std::fill(count.begin(), count.end(), 0);
-    for (const KeyedIndex& it : items) ++count[(it.key >> shift) & (kBuckets - 1)];
-    // A pass where every key has the same digit changes nothing: skip it.
-    if (std::count(count.begin(), count.end(), items.size()) == 1) continue;
+    detail::run_split(threads, [&](unsigned k) {
+      size_t* c = &count[k * kBuckets];
+      const auto [a, b] = part(k);
+      for (size_t i = a; i < b; ++i) ++c[(items[i].key >> shift) & (kBuckets - 1)];
+    });
+    // Where each thread's items of each digit go: digit-major, then thread.
     size_t sum = 0;
-    for (size_t& c : count) {
-      size_t here = c;
-      c = sum;
-      sum += here;
+    bool one_digit = false;  // every key has the same digit: the pass changes nothing
+    for (size_t d = 0; d < kBuckets; ++d) {
+      const size_t before = sum;
+      for (unsigned k = 0; k < threads; ++k) {
+        const size_t here = count[k * kBuckets + d];
+        count[k * kBuckets + d] = sum;
+        sum += here;
+      }
+      one_digit |= sum - before == n;
     }
-    for (const KeyedIndex& it : items) other[count[(it.key >> shift) & (kBuckets - 1)]++] = it;
+    if (one_digit) continue;
+    detail::run_split(threads, [&](unsigned k) {
+      size_t* c = &count[k * kBuckets];
+      const auto [a, b] = part(k);
+      for (size_t i = a; i < b; ++i)
+        other[c[(items[i].key >> shift) & (kBuckets - 1)]++] = items[i];
+    });
     items.swap(other);
   }
 }
@@ -90,17 +113,32 @@ uint64_t hilbert_index(uint32_t x, uint32_t y, uint32_t z, int bits) {
 }
 
 void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<uint32_t>& order,
-                        std::vector<size_t>* round_ends, std::vector<uint32_t>* keys) {
+                        std::vector<size_t>* round_ends, std::vector<uint32_t>* keys,
+                        unsigned threads) {
   order.resize(n);
   if (round_ends) round_ends->clear();
   if (n == 0) return;
+  threads = n < 65536 ? 1u : std::max(1u, std::min(threads, 8u));
+  auto part = [&](unsigned k) { return std::make_pair(n * k / threads, n * (k + 1) / threads); };
 
   // Bounding cube of the points, so the curve is not stretched.
-  double lo[3] = {xyz[0], xyz[1], xyz[2]}, hi[3] = {xyz[0], xyz[1], xyz[2]};
-  for (size_t i = 1; i < n; ++i)
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], xyz[3 * i + k]);
-      hi[k] = std::max(hi[k], xyz[3 * i + k]);
+  std::vector<std::array<double, 6>> boxes(threads);
+  detail::run_split(threads, [&](unsigned k) {
+    const auto [a, b] = part(k);
+    std::array<double, 6>& box = boxes[k];
+    for (int j = 0; j < 3; ++j) box[j] = box[3 + j] = xyz[3 * a + j];
+    for (size_t i = a + 1; i < b; ++i)
+      for (int j = 0; j < 3; ++j) {
+        box[j] = std::min(box[j], xyz[3 * i + j]);
+        box[3 + j] = std::max(box[3 + j], xyz[3 * i + j]);
+      }
+  });
+  double lo[3] = {boxes[0][0], boxes[0][1], boxes[0][2]};
+  double hi[3] = {boxes[0][3], boxes[0][4], boxes[0][5]};
+  for (unsigned k = 1; k < threads; ++k)
+    for (int j = 0; j < 3; ++j) {
+      lo[j] = std::min(lo[j], boxes[k][j]);
+      hi[j] = std::max(hi[j], boxes[k][3 + j]);
     }
   double side = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
   const double cells = double(1u << kHilbertBits);
@@ -115,28 +153,34 @@ void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<
   int rounds = 1;
   while ((n >> (kRoundBits * rounds)) > kFirstRoundMax && rounds < 60 / kRoundBits) ++rounds;
   std::vector<KeyedIndex> items(n);
-  for (size_t i = 0; i < n; ++i) {
-    uint64_t state = seed ^ (0xD1B54A32D192ED03ull * (i + 1));
-    const uint64_t draw = splitmix64(state) | (1ull << 62);  // caps the count
-    int level = 0;  // trailing groups of kRoundBits zero bits
-    while (((draw >> (kRoundBits * level)) & ((1u << kRoundBits) - 1)) == 0) ++level;
-    const uint64_t round = uint64_t(std::max(0, rounds - 1 - level));
-    const double* p = xyz + 3 * i;
-    uint32_t c[3];
-    for (int k = 0; k < 3; ++k) {
-      double s = (p[k] - lo[k]) * scale;
-      c[k] = s >= 1.0 ? uint32_t(std::min(s, cells - 1)) : 0u;  // also maps NaN to 0
+  detail::run_split(threads, [&](unsigned k) {
+    const auto [a, b] = part(k);
+    for (size_t i = a; i < b; ++i) {
+      uint64_t state = seed ^ (0xD1B54A32D192ED03ull * (i + 1));
+      const uint64_t draw = splitmix64(state) | (1ull << 62);  // caps the count
+      int level = 0;  // trailing groups of kRoundBits zero bits
+      while (((draw >> (kRoundBits * level)) & ((1u << kRoundBits) - 1)) == 0) ++level;
+      const uint64_t round = uint64_t(std::max(0, rounds - 1 - level));
+      const double* p = xyz + 3 * i;
+      uint32_t c[3];
+      for (int j = 0; j < 3; ++j) {
+        double s = (p[j] - lo[j]) * scale;
+        c[j] = s >= 1.0 ? uint32_t(std::min(s, cells - 1)) : 0u;  // also maps NaN to 0
+      }
+      items[i].key = (round << (3 * kHilbertBits)) | hilbert_index(c[0], c[1], c[2], kHilbertBits);
+      items[i].index = uint32_t(i);
     }
-    items[i].key = (round << (3 * kHilbertBits)) | hilbert_index(c[0], c[1], c[2], kHilbertBits);
-    items[i].index = uint32_t(i);
-  }
-  radix_sort(items, 3 * kHilbertBits + 6);
-  for (size_t i = 0; i < n; ++i) order[i] = items[i].index;
-  if (keys) {
-    keys->resize(n);
-    const uint64_t curve = (uint64_t(1) << (3 * kHilbertBits)) - 1;
-    for (size_t i = 0; i < n; ++i) (*keys)[items[i].index] = uint32_t(items[i].key & curve);
-  }
+  });
+  radix_sort(items, 3 * kHilbertBits + 6, threads);
+  const uint64_t curve = (uint64_t(1) << (3 * kHilbertBits)) - 1;
+  if (keys) keys->resize(n);
+  detail::run_split(threads, [&](unsigned k) {
+    const auto [a, b] = part(k);
+    for (size_t i = a; i < b; ++i) {
+      order[i] = items[i].index;
+      if (keys) (*keys)[items[i].index] = uint32_t(items[i].key & curve);
+    }
+  });
   if (round_ends) {
     for (size_t i = 1; i < n; ++i)
       if ((items[i].key >> (3 * kHilbertBits)) != (items[i - 1].key >> (3 * kHilbertBits)))

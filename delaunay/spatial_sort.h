@@ -24,10 +24,12 @@ namespace vtm_delaunay {
 //          last one at n.
 //          keys (if not null): per point, its index along the curve; each
 //          round lists its points by increasing key.
+//          threads: how many threads compute it (at most 8; below 65,536
+//          points, one); the order is the same on any count.
 // Complexity: O(n) (radix sort on 36-bit keys), 32 bytes of scratch per point.
 void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<uint32_t>& order,
                         std::vector<size_t>* round_ends = nullptr,
-                        std::vector<uint32_t>* keys = nullptr);
+                        std::vector<uint32_t>* keys = nullptr, unsigned threads = 1);
 
 // Index of the grid cell (x, y, z), each coordinate in [0, 2^bits), along
 // the 3D Hilbert curve of that grid: a number in [0, 2^(3 bits)).

@@ -78,3 +78,35 @@ TEST_CASE("brio_hilbert_order handles tiny and degenerate inputs") {
   std::sort(order.begin(), order.end());
   CHECK(order == std::vector<uint32_t>{0, 1, 2});
 }
+
+TEST_CASE("brio_hilbert_order: the same order, rounds and keys on 1, 2, 3 and 8 threads") {
+  // 200,000 points: above the 65,536 where the passes split between threads.
+  // Clustered, with many points sharing a curve cell (equal keys), so that
+  // the stability of the sort between the threads' parts shows.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0, 0.02);
+  const size_t n = 200000;
+  std::vector<double> xyz(3 * n);
+  for (size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) xyz[3 * i + k] = (i % 5) * 0.2 + g(rng);
+  std::vector<uint32_t> order1, keys1;
+  std::vector<size_t> rounds1;
+  brio_hilbert_order(xyz.data(), n, 3, order1, &rounds1, &keys1, 1);
+  REQUIRE(rounds1.size() >= 4);
+  CHECK(rounds1.back() == n);
+  for (unsigned threads : {2u, 3u, 8u}) {
+    CAPTURE(threads);
+    std::vector<uint32_t> order, keys;
+    std::vector<size_t> rounds;
+    brio_hilbert_order(xyz.data(), n, 3, order, &rounds, &keys, threads);
+    CHECK(order == order1);
+    CHECK(rounds == rounds1);
+    CHECK(keys == keys1);
+  }
+  // Each round lists its points by increasing key, ties in index order.
+  for (size_t r = 0, begin = 0; r < rounds1.size(); begin = rounds1[r++])
+    for (size_t i = begin + 1; i < rounds1[r]; ++i) {
+      const uint32_t a = order1[i - 1], b = order1[i];
+      REQUIRE((keys1[a] < keys1[b] || (keys1[a] == keys1[b] && a < b)));
+    }
+}
