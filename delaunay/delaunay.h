@@ -291,7 +291,7 @@ class Delaunay {
   // the round [prev_lo, lo): the walks start near the previous round's
   // points at the same place on the curve.
   void insert_round_in_zones(size_t lo, size_t hi, size_t prev_lo, unsigned threads);
-  void assign_zones(size_t lo, size_t hi, unsigned zones);
+  void assign_zones(unsigned zones);
   void insert_zone(Inserter& w, size_t lo, size_t prev_lo, size_t hi);
   int insert_in_zone(Inserter& w, uint32_t u, uint32_t start);
   uint32_t locate_in_zone(Inserter& w, uint32_t u, uint32_t start);

@@ -38,8 +38,8 @@ namespace {
 constexpr size_t kMaxWalk = 1u << 14;  // a longer walk gives up (the point waits)
 
 // Zones of a round of the given size: each border costs points put aside,
-// so not more than the hardware of today's machines would use. A function of
-// the size only, never of the thread count.
+// so few, enough for 2 to 4 cores. A function of the size only, never of the
+// thread count.
 unsigned zone_count(size_t round_size) { return round_size >= (size_t(1) << 19) ? 4 : 2; }
 
 enum Outcome { kInserted, kWalkLeftZone, kPutAside };
@@ -48,7 +48,7 @@ enum Outcome { kInserted, kWalkLeftZone, kPutAside };
 
 // Gives every tet slot below the round's fresh ones its zone, and shares
 // the free slots out among the zones.
-void Delaunay::assign_zones(size_t lo, size_t hi, unsigned zones) {
+void Delaunay::assign_zones(unsigned zones) {
   // Zone z's run of keys starts at the key of its first point.
   uint32_t first_key[8];
   for (unsigned z = 1; z < zones; ++z) first_key[z] = keys_[ids_[zones_[z].begin]];
@@ -58,8 +58,6 @@ void Delaunay::assign_zones(size_t lo, size_t hi, unsigned zones) {
     while (z + 1 < zones && key >= first_key[z + 1]) ++z;
     return z;
   };
-  (void)lo;
-  (void)hi;
   const size_t slots = zones_[0].next_slot;  // the old slots end where the fresh ones begin
   for (size_t t = 0; t < slots; ++t) {
     const uint32_t* tv = &tets_[8 * t];
@@ -197,7 +195,7 @@ void Delaunay::insert_round_in_zones(size_t lo, size_t hi, size_t prev_lo, unsig
   if (tets_.capacity() < 8 * slot) tets_.reserve(8 * slot);
   tets_.resize(8 * slot);
   mark_.resize(slot, 0);
-  assign_zones(lo, hi, zones);
+  assign_zones(zones);
 
   threads = std::max(1u, std::min(threads, zones));
   std::atomic<bool> abort{false};
