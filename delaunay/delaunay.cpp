@@ -220,7 +220,6 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
     dup_[v] = kept;
   }
   num_tets_hint_ = std::max(num_tets_hint_, num_tet_slots());
-
   if (resort) {
     sorted_n_ = n;
     sorted_walk_steps_ = double(walk_steps_);

@@ -241,9 +241,9 @@ class Delaunay {
     std::vector<uint32_t> edge_table;   // XOR of the 2 facet refs per local edge, 0 when unused
     std::vector<uint32_t> free;         // free tet slots
     uint32_t infinite_local_id = kNone;
-    uint32_t last_tet = 0;  // where the next walk starts
-    uint64_t rng = 0;       // state of the walk's coin
-    uint64_t walk_steps = 0;
+    uint32_t last_tet = 0;    // where the next walk starts
+    uint64_t rng = 0;         // state of the walk's coin
+    uint64_t walk_steps = 0;  // the sequential one's only (for rebuild_keeps_order)
     // Zones only (an inserter per zone). The cavity vertices' local
     // numbers (the sequential insertion keeps them in the vertex records,
     // which zones share), the zone's bits in the flag bytes, the points put

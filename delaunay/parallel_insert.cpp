@@ -105,7 +105,6 @@ uint32_t Delaunay::locate_in_zone(Inserter& w, uint32_t u, uint32_t start) {
   uint32_t came_from = kNone;
   for (size_t steps = 0; steps < kMaxWalk; ++steps) {
     const uint32_t next = walk_step(t, p, came_from, w.rng);
-    ++w.walk_steps;
     if (next == kNone) return t;
     if (zone_of(next) != w.zone) return kNone;
     if (detail::load_relaxed(mark_[next]) & kGhostFlag) return next;
@@ -186,7 +185,6 @@ void Delaunay::insert_round_in_zones(size_t lo, size_t hi, size_t prev_lo, unsig
     w.deferred.clear();
     w.full = false;
     w.finite_change = 0;
-    w.walk_steps = 0;
     w.rng = (options_.seed + 0x9E3779B97F4A7C15ull * (z + 1)) ^ (0xD1B54A32D192ED03ull * lo);
     if (w.rng == 0) w.rng = 1;
     w.last_tet = kNone;
