@@ -139,42 +139,62 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
 
   constexpr uint32_t kNoBuddy = 0xFFFFFFFFu;
   constexpr uint32_t kAbsent = 0xFFFFFFFFu, kFrozen = 0xFFFFFFFEu;
-  std::vector<float> best(M, std::numeric_limits<float>::infinity());
-  std::vector<uint32_t> buddy(M, kNoBuddy);
-  // An indexed binary min-heap of nodes keyed by (best, node): one entry
-  // per node, updated in place, so memory stays at 21 bytes per node.
-  std::vector<uint32_t> heap;
-  std::vector<uint32_t> where(M, kAbsent);  // heap position, kAbsent or kFrozen
-  // Per node, the sample whose close set (itself and its kClose nearest)
-  // was last offered to it by a frozen neighbour. The march's arrays are
-  // freed before the optimisation, whose peak the memory estimate covers.
-  std::vector<uint32_t> offered(M, kNoBuddy);
-  auto before = [&](uint32_t a, uint32_t b) {
-    return best[a] < best[b] || (best[a] == best[b] && a < b);
+  // A node's state in one record, as the march reads and writes all four
+  // together: one cache miss per node instead of four (the grid is far
+  // larger than the cache at 10^6 vertices). The march's arrays are freed
+  // before the optimisation, whose peak the memory estimate covers.
+  struct Node {
+    float best;        // the smallest candidate value so far
+    uint32_t buddy;    // its sample
+    uint32_t where;    // heap position, kAbsent or kFrozen
+    uint32_t offered;  // the sample whose close set (itself and its kClose
+                       // nearest) a frozen neighbour last offered
   };
-  auto place = [&](size_t pos, uint32_t node) {
-    heap[pos] = node;
-    where[node] = uint32_t(pos);
+  std::vector<Node> node_state(
+      M, Node{std::numeric_limits<float>::infinity(), kNoBuddy, kAbsent, kNoBuddy});
+  // The frozen nodes again, one bit each: about half the neighbours a
+  // popped node looks at are frozen, and this array (M / 8 bytes) stays
+  // in cache where the records do not.
+  std::vector<uint64_t> frozen((M + 63) / 64, 0);
+  // An indexed 4-ary min-heap of nodes keyed by (best, node), the key kept
+  // in the entry so that sifting compares within the heap. The pop order is
+  // that total order, whatever the heap's shape: the field does not depend
+  // on it.
+  struct Entry {
+    float key;
+    uint32_t node;
+  };
+  std::vector<Entry> heap;
+  auto before = [](const Entry& a, const Entry& b) {
+    return a.key < b.key || (a.key == b.key && a.node < b.node);
+  };
+  auto place = [&](size_t pos, const Entry& e) {
+    heap[pos] = e;
+    node_state[e.node].where = uint32_t(pos);
   };
   auto sift_up = [&](size_t pos) {
-    const uint32_t node = heap[pos];
-    while (pos > 0 && before(node, heap[(pos - 1) / 2])) {
-      place(pos, heap[(pos - 1) / 2]);
-      pos = (pos - 1) / 2;
+    const Entry e = heap[pos];
+    while (pos > 0 && before(e, heap[(pos - 1) / 4])) {
+      place(pos, heap[(pos - 1) / 4]);
+      pos = (pos - 1) / 4;
     }
-    place(pos, node);
+    place(pos, e);
   };
   auto sift_down = [&](size_t pos) {
-    const uint32_t node = heap[pos];
+    const Entry e = heap[pos];
+    const size_t size = heap.size();
     for (;;) {
-      size_t child = 2 * pos + 1;
-      if (child >= heap.size()) break;
-      if (child + 1 < heap.size() && before(heap[child + 1], heap[child])) ++child;
-      if (!before(heap[child], node)) break;
+      const size_t first = 4 * pos + 1;
+      if (first >= size) break;
+      size_t child = first;
+      const size_t last = std::min(first + 4, size);
+      for (size_t c = first + 1; c < last; ++c)
+        if (before(heap[c], heap[child])) child = c;
+      if (!before(heap[child], e)) break;
       place(pos, heap[child]);
       pos = child;
     }
-    place(pos, node);
+    place(pos, e);
   };
   // Sample s's value at node, whose position is x.
   auto candidate = [&](const double* x, uint32_t s) {
@@ -185,16 +205,19 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
   };
   // Offers sample s to the node, whose position is x.
   auto offer = [&](size_t node, const double* x, uint32_t s) {
-    if (where[node] == kFrozen) return;
+    Node& n = node_state[node];
+    if (n.where == kFrozen) return;
     const float v = candidate(x, s);
-    if (v < best[node] || (v == best[node] && s < buddy[node])) {
-      best[node] = v;
-      buddy[node] = s;
-      if (where[node] == kAbsent) {
-        heap.push_back(uint32_t(node));
-        where[node] = uint32_t(heap.size() - 1);
+    if (v < n.best || (v == n.best && s < n.buddy)) {
+      n.best = v;
+      n.buddy = s;
+      if (n.where == kAbsent) {
+        n.where = uint32_t(heap.size());
+        heap.push_back(Entry{v, uint32_t(node)});
+      } else {
+        heap[n.where].key = v;
       }
-      sift_up(where[node]);
+      sift_up(n.where);
     }
   };
   // Each sample's kClose nearest other samples (or itself, when there are
@@ -234,15 +257,16 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
   const size_t sx = 1, sy = size_t(grid.n[0]), sz = size_t(grid.n[0]) * size_t(grid.n[1]);
   for (size_t popped = 0; !heap.empty(); ++popped) {
     if ((popped & 65535) == 0) poll(cancel);
-    const uint32_t node = heap[0];
-    where[node] = kFrozen;
-    const uint32_t last = heap.back();
+    const uint32_t node = heap[0].node;
+    node_state[node].where = kFrozen;
+    frozen[node >> 6] |= uint64_t(1) << (node & 63);
+    const Entry last = heap.back();
     heap.pop_back();
-    if (!heap.empty() && last != node) {
+    if (!heap.empty() && last.node != node) {
       place(0, last);
       sift_down(0);
     }
-    const uint32_t s = buddy[node];
+    const uint32_t s = node_state[node].buddy;
     const int i = int(node % sy), j = int((node / sy) % size_t(grid.n[1])), k = int(node / sz);
     // The sets of nodes that share a best sample can be thinner than a cell
     // (many samples with nearly equal values compete), so a 6-neighbour
@@ -259,8 +283,10 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
     // same 17 again: that changes nothing (its value only decreases, ties
     // going to the smaller sample), and is skipped.
     auto offer_all = [&](size_t nb, int a, int b, int c) {
-      if (where[nb] == kFrozen || offered[nb] == s) return;
-      offered[nb] = s;
+      if (frozen[nb >> 6] >> (nb & 63) & 1) return;
+      Node& n = node_state[nb];
+      if (n.offered == s) return;
+      n.offered = s;
       double x[3];
       grid.position(a, b, c, x);
       offer(nb, x, s);
@@ -273,7 +299,8 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
     if (k > 0) offer_all(node - sz, i, j, k - 1);
     if (k + 1 < grid.n[2]) offer_all(node + sz, i, j, k + 1);
   }
-  out.mu = std::move(best);
+  out.mu.resize(M);
+  for (size_t node = 0; node < M; ++node) out.mu[node] = node_state[node].best;
   return out;
 }
 
