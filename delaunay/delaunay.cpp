@@ -123,7 +123,7 @@ bool Delaunay::rebuild_keeps_order() const {
   // longer; then the order is recomputed). Either way the set of tets is the
   // same; only their numbering and the speed depend on the order.
   return sorted_n_ == num_vertices() && sorted_n_ > 0 &&
-         double(walk_steps_) <= 1.25 * sorted_walk_steps_ + double(counted_);
+         double(walk_steps_) <= 1.25 * sorted_walk_steps_ + double(sorted_n_);
 }
 
 void Delaunay::rebuild(const double* xyz) {
@@ -185,12 +185,10 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
   mark_.reserve(expect);
 
   walk_steps_ = 0;
-  counted_ = 0;
   size_t u = start(), previous = 0;
   for (size_t r = 0; r < round_ends_.size(); ++r) {
     const size_t begin = r ? round_ends_[r - 1] : 0, end = round_ends_[r];
     const bool big = end - begin >= kParallelRound;
-    const uint64_t steps_before = seq_.walk_steps;
     if (big && !options_.check_each_insertion && u < end) {
       insert_round_in_zones(u, end, previous, threads);
       u = end;
@@ -206,10 +204,6 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
                       problem);
       }
     }
-    if (!big) {  // only walks that do not depend on the thread count
-      walk_steps_ += seq_.walk_steps - steps_before;
-      counted_ = end;
-    }
     previous = begin;
   }
   // A twin that handed its place to a smaller index may have twins of its
@@ -219,6 +213,7 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
     while (dup_[kept] != kept) kept = dup_[kept];
     dup_[v] = kept;
   }
+  walk_steps_ = seq_.walk_steps;
   num_tets_hint_ = std::max(num_tets_hint_, num_tet_slots());
   if (resort) {
     sorted_n_ = n;

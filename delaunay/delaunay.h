@@ -243,7 +243,7 @@ class Delaunay {
     uint32_t infinite_local_id = kNone;
     uint32_t last_tet = 0;    // where the next walk starts
     uint64_t rng = 0;         // state of the walk's coin
-    uint64_t walk_steps = 0;  // the sequential one's only (for rebuild_keeps_order)
+    uint64_t walk_steps = 0;  // this triangulation's (for rebuild_keeps_order)
     // Zones only (an inserter per zone). The cavity vertices' local
     // numbers (the sequential insertion keeps them in the vertex records,
     // which zones share), the zone's bits in the flag bytes, the points put
@@ -369,13 +369,11 @@ class Delaunay {
   size_t num_tets_hint_ = 0;  // largest slot count seen, to size the reserve
   // Reuse of the insertion order by rebuild(): the vertex count when ids_
   // was last sorted (0: not reusable), the walk steps of that triangulation,
-  // and those of the last one. Only the walks of the rounds too small to be
-  // parallel count (their number: counted_), so that the choice does not
-  // depend on the thread count.
+  // and those of the last one, all walks counted: the zones' and those of
+  // the points they put aside too.
   size_t sorted_n_ = 0;
   double sorted_walk_steps_ = 0;
   uint64_t walk_steps_ = 0;
-  size_t counted_ = 0;
   // The points being triangulated and how many of them (in insertion
   // order) have been copied; set only during build() and rebuild().
   const double* source_ = nullptr;

@@ -105,6 +105,7 @@ uint32_t Delaunay::locate_in_zone(Inserter& w, uint32_t u, uint32_t start) {
   uint32_t came_from = kNone;
   for (size_t steps = 0; steps < kMaxWalk; ++steps) {
     const uint32_t next = walk_step(t, p, came_from, w.rng);
+    ++w.walk_steps;
     if (next == kNone) return t;
     if (zone_of(next) != w.zone) return kNone;
     if (detail::load_relaxed(mark_[next]) & kGhostFlag) return next;
@@ -188,6 +189,7 @@ void Delaunay::insert_round_in_zones(size_t lo, size_t hi, size_t prev_lo, unsig
     w.rng = (options_.seed + 0x9E3779B97F4A7C15ull * (z + 1)) ^ (0xD1B54A32D192ED03ull * lo);
     if (w.rng == 0) w.rng = 1;
     w.last_tet = kNone;
+    w.walk_steps = 0;
     w.fetched = std::max(w.begin, std::min(fetched_, w.end));
   }
   if (tets_.capacity() < 8 * slot) tets_.reserve(8 * slot);
@@ -225,6 +227,9 @@ void Delaunay::insert_round_in_zones(size_t lo, size_t hi, size_t prev_lo, unsig
       }
     }
     num_finite_ = size_t(int64_t(num_finite_) + w.finite_change);
+    // Every walk counts for rebuild_keeps_order: a zone's walks depend only
+    // on its own tets, so the sum is the same on any number of threads.
+    seq_.walk_steps += w.walk_steps;
     if (w.fetched < w.end) fetch_run(&w.fetched, w.end, w.end);
   }
   for (uint32_t t : seq_.free) mark_[t] = 0;

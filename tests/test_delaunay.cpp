@@ -1232,6 +1232,45 @@ TEST_CASE("zones: the same tets in the same slots on 1, 2, 3 and 8 threads") {
   }
 }
 
+TEST_CASE("zones: walks made long in a large round make the next rebuild sort again") {
+  // The points of the last round (the second half of the insertion order,
+  // all in one round of zones) trade places at random: the small rounds
+  // walk as before, only the zones' walks and those of the points they put
+  // aside get longer. The rebuild after must sort again, on every thread
+  // count alike; before, only the small rounds' walks counted and the
+  // stale order stayed.
+  const Points p = dcheck::gen_cube(40000, 13);
+  const size_t n = npoints(p);
+  std::vector<std::vector<uint32_t>> orders;
+  for (unsigned threads : {1u, 2u, 3u}) {
+    CAPTURE(threads);
+    Delaunay D;
+    REQUIRE(build_ok(D, p, "cube", on_threads(threads)));
+    const std::vector<uint32_t> order = D.insertion_order();
+    Points q = moved(p, 1e-4, 5);
+    CHECK(D.rebuild_keeps_order());
+    D.rebuild(q.data());
+    CHECK(D.rebuild_keeps_order());  // small moves: the order still fits
+    uint64_t rng = 12345;
+    for (size_t i = n - 1; i > n / 2; --i) {  // Fisher-Yates over the last half
+      rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+      const size_t j = n / 2 + size_t((rng >> 33) % (i - n / 2 + 1));
+      for (int k = 0; k < 3; ++k)
+        std::swap(q[3 * size_t(order[i]) + size_t(k)], q[3 * size_t(order[j]) + size_t(k)]);
+    }
+    D.rebuild(q.data());
+    CHECK(D.check() == "");
+    CHECK(valid(D, q, "shuffled"));
+    CHECK_FALSE(D.rebuild_keeps_order());
+    D.rebuild(q.data());
+    CHECK(D.insertion_order() != order);
+    CHECK(D.rebuild_keeps_order());
+    orders.push_back(D.insertion_order());
+  }
+  CHECK(orders[1] == orders[0]);
+  CHECK(orders[2] == orders[0]);
+}
+
 TEST_CASE("zones: a streamed rebuild read by several threads gives the same tets") {
   Points p = dcheck::gen_ball(60000, 13);
   const size_t n = npoints(p);
