@@ -116,6 +116,12 @@ void Delaunay::build(const double* xyz, size_t n, const Options& options) {
   triangulate(xyz, true, nullptr);
 }
 
+unsigned Delaunay::thread_count() const {
+  const unsigned threads =
+      options_.threads ? options_.threads : std::thread::hardware_concurrency();
+  return std::max(1u, std::min(threads, 8u));
+}
+
 bool Delaunay::rebuild_keeps_order() const {
   // The previous insertion order is kept when it is still a spatial sort of
   // the points: no insert() since it was computed, and point location still
@@ -124,6 +130,17 @@ bool Delaunay::rebuild_keeps_order() const {
   // same; only their numbering and the speed depend on the order.
   return sorted_n_ == num_vertices() && sorted_n_ > 0 &&
          double(walk_steps_) <= 1.25 * sorted_walk_steps_ + double(sorted_n_);
+}
+
+void Delaunay::sort_for_rebuild(const double* xyz) {
+  const size_t n = num_vertices();
+  if (n == 0) throw Error("sort_for_rebuild: the triangulation is empty; call build first");
+  check_finite(xyz, 0, n);
+  brio_hilbert_order(xyz, n, options_.seed, order_, &round_ends_, &keys_, thread_count());
+  ids_.assign(order_.begin(), order_.end());
+  sorted_n_ = n;
+  walk_steps_ = 0;  // kept by the next rebuild, whose walks become the reference
+  fresh_order_ = true;
 }
 
 void Delaunay::rebuild(const double* xyz) {
@@ -143,8 +160,7 @@ void Delaunay::rebuild(const double* xyz, const std::function<void(size_t)>& wai
 void Delaunay::triangulate(const double* input_xyz, bool resort,
                            const std::function<void(size_t)>* wait_for) {
   const size_t n = num_vertices();
-  unsigned threads = options_.threads ? options_.threads : std::thread::hardware_concurrency();
-  threads = std::max(1u, std::min(threads, 8u));
+  const unsigned threads = thread_count();
   clear_tets();
   if (resort) {
     sorted_n_ = 0;
@@ -215,9 +231,10 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
   }
   walk_steps_ = seq_.walk_steps;
   num_tets_hint_ = std::max(num_tets_hint_, num_tet_slots());
-  if (resort) {
+  if (resort || fresh_order_) {
     sorted_n_ = n;
     sorted_walk_steps_ = double(walk_steps_);
+    fresh_order_ = false;
   }
   source_ = nullptr;
   wait_for_ = nullptr;

@@ -133,6 +133,13 @@ class Delaunay {
   // its own during the build.
   bool rebuild_keeps_order() const;
   const std::vector<uint32_t>& insertion_order() const { return ids_; }
+  // Sorts the insertion order anew from positions xyz (same n) near those
+  // the next rebuild will get, for instance the points before a move whose
+  // far jumps are known: the next rebuild then keeps this order, so a
+  // streamed one starts at once instead of waiting for every point. The
+  // tets do not depend on it, only their numbering. Throws Error for a
+  // non-finite coordinate.
+  void sort_for_rebuild(const double* xyz);
 
   // Inserts one more point and returns its vertex index (= the previous
   // vertex count). A duplicate of an existing vertex is kept as an unused
@@ -211,6 +218,7 @@ class Delaunay {
   bool has_infinite(uint32_t t) const;  // for live tets: is_ghost without the free check
   const double* at(uint32_t u) const { return verts_[u].p; }
   uint32_t input_id(uint32_t u) const { return u == kInfinite ? kInfinite : ids_[u]; }
+  unsigned thread_count() const;  // of Options::threads: 0 is all cores, at most 8
   void triangulate(const double* input_xyz, bool resort,
                    const std::function<void(size_t)>* wait_for);
   // Copies the input points of insertion positions [fetched_, end) and
@@ -374,6 +382,7 @@ class Delaunay {
   size_t sorted_n_ = 0;
   double sorted_walk_steps_ = 0;
   uint64_t walk_steps_ = 0;
+  bool fresh_order_ = false;  // sorted by sort_for_rebuild, not yet built
   // The points being triangulated and how many of them (in insertion
   // order) have been copied; set only during build() and rebuild().
   const double* source_ = nullptr;

@@ -1271,6 +1271,55 @@ TEST_CASE("zones: walks made long in a large round make the next rebuild sort ag
   CHECK(orders[2] == orders[0]);
 }
 
+TEST_CASE("sort_for_rebuild: the order of a fresh build, kept by the rebuild, streamed or not") {
+  // A twentieth of the points jump far (they trade places), as the mesher's
+  // relocated vertices do. Sorted for the new positions beforehand, the
+  // rebuild keeps that order and gives the very tets, in the same slots, of
+  // a fresh build of the new positions, on every thread count, and a
+  // streamed rebuild reads the points in that order.
+  const Points p = dcheck::gen_cube(40000, 17);
+  const size_t n = npoints(p);
+  Points q = moved(p, 1e-4, 3);
+  for (size_t i = 0; i < n; i += 20) {
+    const size_t j = (i * 7919 + 11) % n;
+    for (int k = 0; k < 3; ++k) std::swap(q[3 * i + size_t(k)], q[3 * j + size_t(k)]);
+  }
+  for (unsigned threads : {1u, 2u, 3u}) {
+    CAPTURE(threads);
+    Delaunay fresh, D, streamed;
+    REQUIRE(build_ok(fresh, q, "fresh", on_threads(threads)));
+    REQUIRE(build_ok(D, p, "cube", on_threads(threads)));
+    REQUIRE(build_ok(streamed, p, "cube", on_threads(threads)));
+    D.sort_for_rebuild(q.data());
+    streamed.sort_for_rebuild(q.data());
+    CHECK(D.rebuild_keeps_order());
+    const std::vector<uint32_t> order = D.insertion_order();
+    D.rebuild(q.data());
+    CHECK(D.insertion_order() == fresh.insertion_order());
+    CHECK(fingerprint(D) == fingerprint(fresh));
+    CHECK(D.rebuild_keeps_order());  // its walks are the new reference
+    std::atomic<size_t> ready{0};
+    Points buffer(3 * n, std::numeric_limits<double>::quiet_NaN());
+    std::thread producer([&] {
+      for (size_t i = 0; i < n; ++i) {
+        std::copy_n(&q[3 * size_t(order[i])], 3, &buffer[3 * size_t(order[i])]);
+        if (i % 64 == 63 || i + 1 == n) ready.store(i + 1, std::memory_order_release);
+      }
+    });
+    streamed.rebuild(buffer.data(), [&](size_t k) {
+      while (ready.load(std::memory_order_acquire) < k) std::this_thread::yield();
+    });
+    producer.join();
+    CHECK(fingerprint(streamed) == fingerprint(fresh));
+  }
+  Delaunay D;
+  REQUIRE(build_ok(D, p, "cube"));
+  q[3 * 123 + 1] = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH_AS(D.sort_for_rebuild(q.data()), doctest::Contains("123"), Error);
+  Delaunay empty;
+  CHECK_THROWS_AS(empty.sort_for_rebuild(q.data()), Error);
+}
+
 TEST_CASE("zones: a streamed rebuild read by several threads gives the same tets") {
   Points p = dcheck::gen_ball(60000, 13);
   const size_t n = npoints(p);

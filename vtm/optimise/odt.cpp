@@ -817,6 +817,21 @@ void update_vertex(OdtState& s, size_t v) {
   }
 }
 
+// A stale insertion order (walks grown longer, or vertices about to jump
+// to far tets) would make the next rebuild sort again, which needs every
+// point first, or walk far: sort it before the moves by where the vertices
+// will be, the relocated ones at their destinations and the others where
+// they are (they move a fraction of an edge). A streamed rebuild then
+// starts at once; with one thread or several, the same order.
+void sort_for_next_rebuild(OdtState& s) {
+  if (s.centroids.empty() && s.dt.rebuild_keeps_order()) return;
+  std::vector<double> expected(s.points);
+  for (size_t v = 0; v < s.destination.size(); ++v)
+    if (s.destination[v] != vtm_delaunay::kNone)
+      std::copy_n(&s.centroids[3 * size_t(s.destination[v])], 3, &expected[3 * v]);
+  s.dt.sort_for_rebuild(expected.data());
+}
+
 // The moves with the next Delaunay built on its own thread, in the
 // kernel's insertion order, the moves handed over as they come (the kernel
 // is sequential and the moves cost about half of it: both fit in the time
@@ -878,6 +893,7 @@ void move_while_rebuilding(OdtState& s, OdtIteration& it,
 // with one, the moves run alone and the next iteration triangulates.
 void move_vertices(OdtState& s, OdtIteration& it, std::chrono::steady_clock::time_point t0) {
   if (s.kinds) s.kinds->resize(s.n);
+  sort_for_next_rebuild(s);
   if (s.threads >= 2) {
     move_while_rebuilding(s, it, t0);
     return;
