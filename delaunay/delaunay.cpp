@@ -129,7 +129,7 @@ bool Delaunay::rebuild_keeps_order() const {
   // longer; then the order is recomputed). Either way the set of tets is the
   // same; only their numbering and the speed depend on the order.
   return sorted_n_ == num_vertices() && sorted_n_ > 0 &&
-         double(walk_steps_) <= 1.25 * sorted_walk_steps_ + double(sorted_n_);
+         double(seq_.walk_steps) <= 1.25 * sorted_walk_steps_ + double(sorted_n_);
 }
 
 void Delaunay::sort_for_rebuild(const double* xyz) {
@@ -139,7 +139,7 @@ void Delaunay::sort_for_rebuild(const double* xyz) {
   brio_hilbert_order(xyz, n, options_.seed, order_, &round_ends_, &keys_, thread_count());
   ids_.assign(order_.begin(), order_.end());
   sorted_n_ = n;
-  walk_steps_ = 0;  // kept by the next rebuild, whose walks become the reference
+  seq_.walk_steps = 0;  // kept by the next rebuild, whose walks become the reference
   fresh_order_ = true;
 }
 
@@ -200,7 +200,6 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
   tets_.reserve(8 * expect);
   mark_.reserve(expect);
 
-  walk_steps_ = 0;
   size_t u = start(), previous = 0;
   for (size_t r = 0; r < round_ends_.size(); ++r) {
     const size_t begin = r ? round_ends_[r - 1] : 0, end = round_ends_[r];
@@ -229,11 +228,10 @@ void Delaunay::triangulate(const double* input_xyz, bool resort,
     while (dup_[kept] != kept) kept = dup_[kept];
     dup_[v] = kept;
   }
-  walk_steps_ = seq_.walk_steps;
   num_tets_hint_ = std::max(num_tets_hint_, num_tet_slots());
   if (resort || fresh_order_) {
     sorted_n_ = n;
-    sorted_walk_steps_ = double(walk_steps_);
+    sorted_walk_steps_ = double(seq_.walk_steps);
     fresh_order_ = false;
   }
   source_ = nullptr;

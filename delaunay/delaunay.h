@@ -251,7 +251,7 @@ class Delaunay {
     uint32_t infinite_local_id = kNone;
     uint32_t last_tet = 0;    // where the next walk starts
     uint64_t rng = 0;         // state of the walk's coin
-    uint64_t walk_steps = 0;  // this triangulation's (for rebuild_keeps_order)
+    uint64_t walk_steps = 0;  // this triangulation's (seq_: all of them; rebuild_keeps_order)
     // Zones only (an inserter per zone). The cavity vertices' local
     // numbers (the sequential insertion keeps them in the vertex records,
     // which zones share), the zone's bits in the flag bytes, the points put
@@ -376,12 +376,11 @@ class Delaunay {
   mutable std::vector<uint32_t> ring_;
   size_t num_tets_hint_ = 0;  // largest slot count seen, to size the reserve
   // Reuse of the insertion order by rebuild(): the vertex count when ids_
-  // was last sorted (0: not reusable), the walk steps of that triangulation,
-  // and those of the last one, all walks counted: the zones' and those of
-  // the points they put aside too.
+  // was last sorted (0: not reusable) and the walk steps of that
+  // triangulation; those of the last one are seq_.walk_steps, all walks
+  // counted: the zones' and those of the points they put aside too.
   size_t sorted_n_ = 0;
   double sorted_walk_steps_ = 0;
-  uint64_t walk_steps_ = 0;
   bool fresh_order_ = false;  // sorted by sort_for_rebuild, not yet built
   // The points being triangulated and how many of them (in insertion
   // order) have been copied; set only during build() and rebuild().

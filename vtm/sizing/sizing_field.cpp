@@ -138,7 +138,7 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
   out.inside = std::move(inside);
 
   constexpr uint32_t kNoBuddy = 0xFFFFFFFFu;
-  constexpr uint32_t kAbsent = 0xFFFFFFFFu, kFrozen = 0xFFFFFFFEu;
+  constexpr uint32_t kAbsent = 0xFFFFFFFFu;
   // A node's state in one record, as the march reads and writes all four
   // together: one cache miss per node instead of four (the grid is far
   // larger than the cache at 10^6 vertices). The march's arrays are freed
@@ -146,15 +146,15 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
   struct Node {
     float best;        // the smallest candidate value so far
     uint32_t buddy;    // its sample
-    uint32_t where;    // heap position, kAbsent or kFrozen
+    uint32_t where;    // heap position while queued, kAbsent before
     uint32_t offered;  // the sample whose close set (itself and its kClose
                        // nearest) a frozen neighbour last offered
   };
   std::vector<Node> node_state(
       M, Node{std::numeric_limits<float>::infinity(), kNoBuddy, kAbsent, kNoBuddy});
-  // The frozen nodes again, one bit each: about half the neighbours a
-  // popped node looks at are frozen, and this array (M / 8 bytes) stays
-  // in cache where the records do not.
+  // The frozen nodes, one bit each, apart from the records: about half the
+  // neighbours a popped node looks at are frozen, and this array (M / 8
+  // bytes) stays in cache where the records do not.
   std::vector<uint64_t> frozen((M + 63) / 64, 0);
   // An indexed 4-ary min-heap of nodes keyed by (best, node), the key kept
   // in the entry so that sifting compares within the heap. The pop order is
@@ -203,10 +203,10 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
                                (x[2] - p[2]) * (x[2] - p[2]));
     return float(K * d + samples.lfs[s]);
   };
-  // Offers sample s to the node, whose position is x.
+  // Offers sample s to the node, whose position is x; the node is not
+  // frozen (the seeds come before any, offer_all tests the bitmap).
   auto offer = [&](size_t node, const double* x, uint32_t s) {
     Node& n = node_state[node];
-    if (n.where == kFrozen) return;
     const float v = candidate(x, s);
     if (v < n.best || (v == n.best && s < n.buddy)) {
       n.best = v;
@@ -258,7 +258,6 @@ SizingGrid sizing_by_fast_marching(const GridSpec& grid, const BoundarySizes& al
   for (size_t popped = 0; !heap.empty(); ++popped) {
     if ((popped & 65535) == 0) poll(cancel);
     const uint32_t node = heap[0].node;
-    node_state[node].where = kFrozen;
     frozen[node >> 6] |= uint64_t(1) << (node & 63);
     const Entry last = heap.back();
     heap.pop_back();
