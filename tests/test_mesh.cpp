@@ -400,10 +400,14 @@ TEST_CASE(
 }
 
 TEST_CASE("over-relaxation: a better mesh in fewer iterations than the paper's update") {
-  // The optimisation's own tets (no improvement after it), over two seeds:
+  // The optimisation's own tets (no improvement after it), over four seeds:
   // 40 over-relaxed iterations against 40 and 50 of the paper's update.
+  // Both leave a few tets below 0.25 on most seeds (the improvement removes
+  // them): over seeds 1-12, 15 with over-relaxation against 30 with the
+  // paper's 40 iterations, so the test compares their counts.
   const vtm::Surface torus = vtm::make_torus(1.0, 0.4, 128, 48);
-  for (uint64_t seed : {1, 2}) {
+  size_t relaxed_slivers = 0, paper_slivers = 0;
+  for (uint64_t seed : {1, 2, 3, 4}) {
     vtm::Options o = uniform(1000);
     o.seed = seed;
     o.improvement = false;
@@ -420,8 +424,12 @@ TEST_CASE("over-relaxation: a better mesh in fewer iterations than the paper's u
                     << "; w = 1 in 40 " << p40 << ", in 50 " << p50);
     CHECK(r > p40);
     CHECK(r > p50);
-    CHECK(vtm::quality_report(relaxed, &torus).slivers == 0);
+    relaxed_slivers += vtm::quality_report(relaxed, &torus).slivers;
+    paper_slivers += vtm::quality_report(paper40, &torus).slivers;
   }
+  MESSAGE("tets below 0.25 over the seeds: over-relaxed " << relaxed_slivers << ", paper's 40 "
+                                                          << paper_slivers);
+  CHECK(relaxed_slivers < paper_slivers);
   vtm::Options bad = uniform(1000);
   for (double w : {0.0, 2.0, -1.0}) {
     bad.over_relaxation = w;

@@ -232,3 +232,60 @@ TEST_CASE("smooth surface: area exact, no crease or corner sample") {
   CHECK(*std::min_element(q.surface.weights.begin(), q.surface.weights.end()) ==
         *std::max_element(q.surface.weights.begin(), q.surface.weights.end()));
 }
+
+TEST_CASE("samples laid out triangle by triangle along a curve, whatever the input's order") {
+  // A sphere whose triangles are listed in a shuffled order: the samples of
+  // consecutive triangles must still be near each other (the optimiser's
+  // walks and sums over them stay in cache), each triangle's samples
+  // consecutive, and each triangle still gets floor or ceil of its share.
+  vtm::Surface sphere = vtm::make_sphere(1.0, 4);  // 5,120 triangles
+  const size_t nt = sphere.num_triangles();
+  std::vector<uint32_t> shuffled(sphere.triangles.size());
+  uint64_t state = 12345;
+  std::vector<size_t> order(nt);
+  for (size_t f = 0; f < nt; ++f) order[f] = f;
+  for (size_t f = nt; f-- > 1;) {  // Fisher-Yates with a fixed LCG: the same on every platform
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    std::swap(order[f], order[size_t(state >> 33) % (f + 1)]);
+  }
+  for (size_t f = 0; f < nt; ++f)
+    for (size_t k = 0; k < 3; ++k) shuffled[3 * f + k] = sphere.triangles[3 * order[f] + k];
+  sphere.triangles = shuffled;
+  vtm::QuadratureCounts counts;
+  counts.surface = 40000;
+  const vtm::Quadrature q = vtm::make_quadrature(sphere, vtm::detect_features(sphere), counts);
+  REQUIRE(q.surface.size() == counts.surface);
+
+  // Runs of one triangle each: no triangle appears in two runs.
+  std::vector<size_t> run_start;
+  std::vector<uint8_t> seen(nt, 0);
+  for (size_t i = 0; i < q.surface.size(); ++i) {
+    if (i > 0 && q.surface.elements[i] == q.surface.elements[i - 1]) continue;
+    const uint32_t f = q.surface.elements[i];
+    CHECK(!seen[f]);
+    seen[f] = 1;
+    run_start.push_back(i);
+  }
+  // Floor or ceil of each triangle's share of the area.
+  double total = 0;
+  for (size_t f = 0; f < nt; ++f) total += area_of(sphere, f);
+  std::vector<size_t> count(nt, 0);
+  for (uint32_t f : q.surface.elements) ++count[f];
+  for (size_t f = 0; f < nt; ++f) {
+    const double share = double(counts.surface) * area_of(sphere, f) / total;
+    CHECK(double(count[f]) >= std::floor(share));
+    CHECK(double(count[f]) <= std::ceil(share));
+  }
+  // From one triangle's first sample to the next one's: about an edge
+  // length (0.06 here) along the curve; in the shuffled input order it would
+  // be a random chord of the unit sphere, 4/3 on average.
+  double jump = 0;
+  for (size_t r = 1; r < run_start.size(); ++r) {
+    const double* a = &q.surface.points[3 * run_start[r - 1]];
+    const double* b = &q.surface.points[3 * run_start[r]];
+    jump += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                      (a[2] - b[2]) * (a[2] - b[2]));
+  }
+  jump /= double(run_start.size() - 1);
+  CHECK(jump < 0.15);
+}

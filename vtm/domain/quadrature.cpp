@@ -4,6 +4,7 @@
 #include "../util/parallel.h"
 #include "../util/random.h"
 #include "../util/vec3.h"
+#include "../../delaunay/spatial_sort.h"  // hilbert_index
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +17,41 @@ using SampleRng = SplitMix64;
 
 // A stream per element (triangle, polyline): the samples of one element do
 // not depend on how many the others drew.
+// The triangles in the order of a Hilbert curve through their centroids
+// (a 2^10 grid over the centroids' bounding cube; ties by index). The
+// optimiser walks each sample to its nearest vertex from the last one and
+// adds it to that vertex's sums: laid out in this order, consecutive samples
+// are near in space, so they touch the same few vertices while those are in
+// cache, whatever order the input lists its triangles in.
+std::vector<uint32_t> triangles_along_curve(const Surface& s) {
+  constexpr int kBits = 10;
+  const size_t nt = s.num_triangles();
+  std::vector<double> centroid(3 * nt);
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t f = 0; f < nt; ++f)
+    for (size_t d = 0; d < 3; ++d) {
+      double x = 0;
+      for (size_t k = 0; k < 3; ++k) x += s.points[3 * size_t(s.triangles[3 * f + k]) + d];
+      centroid[3 * f + d] = x / 3;
+      lo[d] = std::min(lo[d], x / 3);
+      hi[d] = std::max(hi[d], x / 3);
+    }
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  const double cells = double((1u << kBits) - 1);
+  const double scale = extent > 0 ? cells / extent : 0.0;
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(nt);
+  for (size_t f = 0; f < nt; ++f) {
+    uint32_t cell[3];
+    for (size_t d = 0; d < 3; ++d)
+      cell[d] = uint32_t(std::min(cells, std::max(0.0, (centroid[3 * f + d] - lo[d]) * scale)));
+    keyed[f] = {vtm_delaunay::hilbert_index(cell[0], cell[1], cell[2], kBits), uint32_t(f)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<uint32_t> order(nt);
+  for (size_t k = 0; k < nt; ++k) order[k] = keyed[k].second;
+  return order;
+}
+
 uint64_t stream_seed(uint64_t seed, uint64_t salt, uint64_t element) {
   SampleRng r(seed ^ (salt * 0xD1B54A32D192ED03ull));
   r.state ^= element * 0x9E3779B97F4A7C15ull;
@@ -113,7 +149,9 @@ Quadrature make_quadrature(const Surface& s, const Features& features,
   // Surface: systematic allocation along the triangle order. With the
   // cumulative area C_t scaled to [offset, offset + count), triangle t gets
   // floor(C_{t+1}) - floor(C_t) samples: floor or ceil of its share, total
-  // exact, and no triangle's share depends on the others' rounding.
+  // exact, and no triangle's share depends on the others' rounding. The
+  // samples are then laid out triangle by triangle along a Hilbert curve
+  // (triangles_along_curve); each triangle's are the same as in any layout.
   std::vector<double> area(nt);
   double total = 0;
   for (size_t f = 0; f < nt; ++f) {
@@ -125,29 +163,33 @@ Quadrature make_quadrature(const Surface& s, const Features& features,
     SampleRng top(stream_seed(seed, 1, 0));
     const double offset = top.uniform();
     const double scale = double(counts.surface) / total;
-    // The first sample of each triangle, then the triangles in parallel:
-    // each draws from its own stream, so the samples are the same on any
-    // thread count.
-    std::vector<size_t> first(nt + 1, 0);
+    // Each triangle's count, where its samples start in the layout, then
+    // the triangles in parallel: each draws from its own stream, so the
+    // samples are the same on any thread count.
+    std::vector<size_t> count(nt, 0);
     double cumulative = 0;
     double before = std::floor(offset);
     for (size_t f = 0; f < nt; ++f) {
       cumulative += area[f];
       const double after = std::floor(offset + cumulative * scale);
-      first[f + 1] = first[f] + size_t(after - before);
+      count[f] = size_t(after - before);
       before = after;
     }
+    const std::vector<uint32_t> layout = triangles_along_curve(s);
+    std::vector<size_t> first(nt + 1, 0);  // where the k-th triangle of the layout starts
+    for (size_t k = 0; k < nt; ++k) first[k + 1] = first[k] + count[layout[k]];
     q.surface.points.resize(3 * first[nt]);
     q.surface.elements.resize(first[nt]);
     parallel_for(nt, threads, 4096, [&](size_t begin, size_t end) {
-      for (size_t f = begin; f < end; ++f) {
-        if ((f & 4095) == 0) poll(cancel);
-        const size_t m = first[f + 1] - first[f];
+      for (size_t k = begin; k < end; ++k) {
+        if ((k & 4095) == 0) poll(cancel);
+        const size_t f = layout[k];
+        const size_t m = first[k + 1] - first[k];
         if (m == 0) continue;
         SampleRng rng(stream_seed(seed, 2, f));
         sample_triangle(P(s.triangles[3 * f]), P(s.triangles[3 * f + 1]), P(s.triangles[3 * f + 2]),
-                        m, rng, &q.surface.points[3 * first[f]]);
-        std::fill_n(&q.surface.elements[first[f]], m, uint32_t(f));
+                        m, rng, &q.surface.points[3 * first[k]]);
+        std::fill_n(&q.surface.elements[first[k]], m, uint32_t(f));
       }
     });
     // Every sample stands for the same area, so the weights sum to the area

@@ -80,7 +80,11 @@ constexpr double kMaxSurfaceSamples = 2e7;  // about 2 GB with everything kept p
 //          triangle is cut into k^2 similar cells, k = ceil(sqrt(m)) for m
 //          samples, visited in a serpentine order, and sampled
 //          systematically along that order, one uniform point per stratum);
-//          every weight is ds = A / count, so the weights sum to A.
+//          every weight is ds = A / count, so the weights sum to A. Each
+//          triangle's samples are consecutive, the triangles laid out along
+//          a Hilbert curve through their centroids (near in space, near in
+//          memory: the optimiser's walks and sums over the samples then stay
+//          in cache).
 //          crease: each polyline of length L_p gets n_p = max(1,
 //          round(counts.crease * L_p / L)) samples stratified uniformly in arc
 //          length (one uniform point in each of n_p equal pieces), weight
