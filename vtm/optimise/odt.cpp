@@ -356,19 +356,22 @@ void triangulate(OdtState& s, OdtIteration& it) {
 // neighbour (the nearest of all vertices is a Delaunay neighbour). A sample
 // that near a vertex is nearer to it than to any other (triangle
 // inequality): it is still the sample's owner, exactly, with no walk.
+// Each vertex writes its own slots: on all threads.
 void bound_nearby_moves(OdtState& s) {
   const double* x = s.points.data();
-  for (size_t v = 0; v < s.n; ++v) {
-    float m = float(s.step[v]);
-    double nearest2 = INFINITY;
-    for (uint32_t i = s.graph.start[v]; i < s.graph.start[v + 1]; ++i) {
-      const uint32_t u = s.graph.adj[i];
-      m = std::max(m, float(s.step[u]));
-      nearest2 = std::min(nearest2, distance2(x + 3 * v, x + 3 * size_t(u)));
+  parallel_for(s.n, s.threads, 8192, [&](size_t begin, size_t end) {
+    for (size_t v = begin; v < end; ++v) {
+      float m = float(s.step[v]);
+      double nearest2 = INFINITY;
+      for (uint32_t i = s.graph.start[v]; i < s.graph.start[v + 1]; ++i) {
+        const uint32_t u = s.graph.adj[i];
+        m = std::max(m, float(s.step[u]));
+        nearest2 = std::min(nearest2, distance2(x + 3 * v, x + 3 * size_t(u)));
+      }
+      s.near_step[v] = m * (1 + 1e-6f);
+      s.safe2[v] = 0.25 * nearest2 * (1 - 1e-9);  // below the rounding of the distances
     }
-    s.near_step[v] = m * (1 + 1e-6f);
-    s.safe2[v] = 0.25 * nearest2 * (1 - 1e-9);  // below the rounding of the distances
-  }
+  });
 }
 
 // Quadrature sample i: the surface samples, then the crease samples.
