@@ -15,8 +15,6 @@ namespace quadrature_detail {
 
 using SampleRng = SplitMix64;
 
-// A stream per element (triangle, polyline): the samples of one element do
-// not depend on how many the others drew.
 // The triangles in the order of a Hilbert curve through their centroids
 // (a 2^10 grid over the centroids' bounding cube; ties by index). The
 // optimiser walks each sample to its nearest vertex from the last one and
@@ -52,6 +50,8 @@ std::vector<uint32_t> triangles_along_curve(const Surface& s) {
   return order;
 }
 
+// A stream per element (triangle, polyline): the samples of one element do
+// not depend on how many the others drew.
 uint64_t stream_seed(uint64_t seed, uint64_t salt, uint64_t element) {
   SampleRng r(seed ^ (salt * 0xD1B54A32D192ED03ull));
   r.state ^= element * 0x9E3779B97F4A7C15ull;
