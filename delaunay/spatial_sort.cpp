@@ -112,16 +112,27 @@ uint64_t hilbert_index(uint32_t x, uint32_t y, uint32_t z, int bits) {
   return h;
 }
 
-void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<uint32_t>& order,
-                        std::vector<size_t>* round_ends, std::vector<uint32_t>* keys,
-                        unsigned threads) {
-  order.resize(n);
-  if (round_ends) round_ends->clear();
-  if (n == 0) return;
-  threads = n < 65536 ? 1u : std::max(1u, std::min(threads, 8u));
-  auto part = [&](unsigned k) { return std::make_pair(n * k / threads, n * (k + 1) / threads); };
+namespace {
 
-  // Bounding cube of the points, so the curve is not stretched.
+// The 2^kHilbertBits grid over the points' bounding cube (a cube, so the
+// curve is not stretched), and a point's index along the curve through it.
+struct CurveGrid {
+  double lo[3];
+  double scale;
+  uint64_t key(const double* p) const {
+    const double cells = double(1u << kHilbertBits);
+    uint32_t c[3];
+    for (int j = 0; j < 3; ++j) {
+      const double s = (p[j] - lo[j]) * scale;
+      c[j] = s >= 1.0 ? uint32_t(std::min(s, cells - 1)) : 0u;  // also maps NaN to 0
+    }
+    return hilbert_index(c[0], c[1], c[2], kHilbertBits);
+  }
+};
+
+// n >= 1 points, their bounding box on `threads` threads.
+CurveGrid curve_grid(const double* xyz, size_t n, unsigned threads) {
+  auto part = [&](unsigned k) { return std::make_pair(n * k / threads, n * (k + 1) / threads); };
   std::vector<std::array<double, 6>> boxes(threads);
   detail::run_split(threads, [&](unsigned k) {
     const auto [a, b] = part(k);
@@ -133,17 +144,39 @@ void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<
         box[3 + j] = std::max(box[3 + j], xyz[3 * i + j]);
       }
   });
-  double lo[3] = {boxes[0][0], boxes[0][1], boxes[0][2]};
+  CurveGrid grid;
   double hi[3] = {boxes[0][3], boxes[0][4], boxes[0][5]};
+  for (int j = 0; j < 3; ++j) grid.lo[j] = boxes[0][j];
   for (unsigned k = 1; k < threads; ++k)
     for (int j = 0; j < 3; ++j) {
-      lo[j] = std::min(lo[j], boxes[k][j]);
+      grid.lo[j] = std::min(grid.lo[j], boxes[k][j]);
       hi[j] = std::max(hi[j], boxes[k][3 + j]);
     }
-  double side = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-  const double cells = double(1u << kHilbertBits);
+  const double side = std::max({hi[0] - grid.lo[0], hi[1] - grid.lo[1], hi[2] - grid.lo[2]});
   // Guard a zero or overflowing extent: every point then falls in one cell.
-  double scale = (side > 0 && std::isfinite(side)) ? cells / side : 0.0;
+  grid.scale = (side > 0 && std::isfinite(side)) ? double(1u << kHilbertBits) / side : 0.0;
+  return grid;
+}
+
+}  // namespace
+
+void hilbert_keys(const double* xyz, size_t n, std::vector<uint32_t>& keys) {
+  keys.resize(n);
+  if (n == 0) return;
+  const CurveGrid grid = curve_grid(xyz, n, 1);
+  for (size_t i = 0; i < n; ++i) keys[i] = uint32_t(grid.key(xyz + 3 * i));
+}
+
+void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<uint32_t>& order,
+                        std::vector<size_t>* round_ends, std::vector<uint32_t>* keys,
+                        unsigned threads) {
+  order.resize(n);
+  if (round_ends) round_ends->clear();
+  if (n == 0) return;
+  threads = n < 65536 ? 1u : std::max(1u, std::min(threads, 8u));
+  auto part = [&](unsigned k) { return std::make_pair(n * k / threads, n * (k + 1) / threads); };
+
+  const CurveGrid grid = curve_grid(xyz, n, threads);
 
   // Rounds: each point goes to the last round with probability 1 - 1/r,
   // to the one before with probability (1 - 1/r)/r, and so on (r = 2^
@@ -161,13 +194,7 @@ void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<
       int level = 0;  // trailing groups of kRoundBits zero bits
       while (((draw >> (kRoundBits * level)) & ((1u << kRoundBits) - 1)) == 0) ++level;
       const uint64_t round = uint64_t(std::max(0, rounds - 1 - level));
-      const double* p = xyz + 3 * i;
-      uint32_t c[3];
-      for (int j = 0; j < 3; ++j) {
-        double s = (p[j] - lo[j]) * scale;
-        c[j] = s >= 1.0 ? uint32_t(std::min(s, cells - 1)) : 0u;  // also maps NaN to 0
-      }
-      items[i].key = (round << (3 * kHilbertBits)) | hilbert_index(c[0], c[1], c[2], kHilbertBits);
+      items[i].key = (round << (3 * kHilbertBits)) | grid.key(xyz + 3 * i);
       items[i].index = uint32_t(i);
     }
   });

@@ -31,6 +31,13 @@ void brio_hilbert_order(const double* xyz, size_t n, uint64_t seed, std::vector<
                         std::vector<size_t>* round_ends = nullptr,
                         std::vector<uint32_t>* keys = nullptr, unsigned threads = 1);
 
+// Each point's index along the Hilbert curve of brio_hilbert_order (the
+// 2^10 grid over the points' bounding cube), without the rounds: for other
+// data that should be near in memory when near in space.
+// Inputs:  xyz  3n doubles, n points.
+// Output:  keys, resized to n: point i's index along the curve.
+void hilbert_keys(const double* xyz, size_t n, std::vector<uint32_t>& keys);
+
 // Index of the grid cell (x, y, z), each coordinate in [0, 2^bits), along
 // the 3D Hilbert curve of that grid: a number in [0, 2^(3 bits)).
 uint64_t hilbert_index(uint32_t x, uint32_t y, uint32_t z, int bits);

@@ -12,6 +12,19 @@
 using vtm_delaunay::brio_hilbert_order;
 using vtm_delaunay::hilbert_index;
 
+namespace {
+
+// n points uniform in the cube [lo, hi]^3, from a fixed seed.
+std::vector<double> uniform_points(size_t n, uint64_t seed, double lo, double hi) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(lo, hi);
+  std::vector<double> xyz(3 * n);
+  for (double& c : xyz) c = u(rng);
+  return xyz;
+}
+
+}  // namespace
+
 TEST_CASE("hilbert_index is a bijection whose consecutive cells are face neighbours") {
   for (int bits : {1, 2, 3, 4, 10}) {
     const uint32_t side = bits == 10 ? 16 : (1u << bits);  // for 10 bits, check a corner block
@@ -39,11 +52,8 @@ TEST_CASE("hilbert_index is a bijection whose consecutive cells are face neighbo
 }
 
 TEST_CASE("brio_hilbert_order is a deterministic permutation with growing rounds") {
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-1, 1);
   const size_t n = 50000;
-  std::vector<double> xyz(3 * n);
-  for (double& c : xyz) c = u(rng);
+  const std::vector<double> xyz = uniform_points(n, 7, -1, 1);
   std::vector<uint32_t> a, b, c;
   brio_hilbert_order(xyz.data(), n, 1, a);
   brio_hilbert_order(xyz.data(), n, 1, b);
@@ -109,4 +119,18 @@ TEST_CASE("brio_hilbert_order: the same order, rounds and keys on 1, 2, 3 and 8 
       const uint32_t a = order1[i - 1], b = order1[i];
       REQUIRE((keys1[a] < keys1[b] || (keys1[a] == keys1[b] && a < b)));
     }
+}
+
+TEST_CASE("hilbert_keys: the keys of brio_hilbert_order, without the rounds") {
+  const size_t n = 5000;
+  std::vector<double> xyz = uniform_points(n, 5, -3, 7);
+  xyz[3 * 17] = xyz[3 * 18];  // a shared coordinate
+  std::vector<uint32_t> order, brio_keys, keys;
+  brio_hilbert_order(xyz.data(), n, 9, order, nullptr, &brio_keys);
+  vtm_delaunay::hilbert_keys(xyz.data(), n, keys);
+  CHECK(keys == brio_keys);
+  // Spread over the curve, not all in one cell.
+  CHECK(*std::max_element(keys.begin(), keys.end()) > (1u << 29));
+  vtm_delaunay::hilbert_keys(xyz.data(), 0, keys);
+  CHECK(keys.empty());
 }

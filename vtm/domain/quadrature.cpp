@@ -4,7 +4,7 @@
 #include "../util/parallel.h"
 #include "../util/random.h"
 #include "../util/vec3.h"
-#include "../../delaunay/spatial_sort.h"  // hilbert_index
+#include "../../delaunay/spatial_sort.h"  // hilbert_keys
 
 #include <algorithm>
 #include <cmath>
@@ -15,38 +15,27 @@ namespace quadrature_detail {
 
 using SampleRng = SplitMix64;
 
-// The triangles in the order of a Hilbert curve through their centroids
-// (a 2^10 grid over the centroids' bounding cube; ties by index). The
-// optimiser walks each sample to its nearest vertex from the last one and
-// adds it to that vertex's sums: laid out in this order, consecutive samples
-// are near in space, so they touch the same few vertices while those are in
-// cache, whatever order the input lists its triangles in.
+// The triangles in the order of the Delaunay kernel's Hilbert curve through
+// their centroids (ties by index). The optimiser walks each sample to its
+// nearest vertex from the last one and adds it to that vertex's sums: laid
+// out in this order, consecutive samples are near in space, so they touch
+// the same few vertices while those are in cache, whatever order the input
+// lists its triangles in.
 std::vector<uint32_t> triangles_along_curve(const Surface& s) {
-  constexpr int kBits = 10;
   const size_t nt = s.num_triangles();
   std::vector<double> centroid(3 * nt);
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (size_t f = 0; f < nt; ++f)
     for (size_t d = 0; d < 3; ++d) {
       double x = 0;
       for (size_t k = 0; k < 3; ++k) x += s.points[3 * size_t(s.triangles[3 * f + k]) + d];
       centroid[3 * f + d] = x / 3;
-      lo[d] = std::min(lo[d], x / 3);
-      hi[d] = std::max(hi[d], x / 3);
     }
-  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-  const double cells = double((1u << kBits) - 1);
-  const double scale = extent > 0 ? cells / extent : 0.0;
-  std::vector<std::pair<uint64_t, uint32_t>> keyed(nt);
-  for (size_t f = 0; f < nt; ++f) {
-    uint32_t cell[3];
-    for (size_t d = 0; d < 3; ++d)
-      cell[d] = uint32_t(std::min(cells, std::max(0.0, (centroid[3 * f + d] - lo[d]) * scale)));
-    keyed[f] = {vtm_delaunay::hilbert_index(cell[0], cell[1], cell[2], kBits), uint32_t(f)};
-  }
-  std::sort(keyed.begin(), keyed.end());
+  std::vector<uint32_t> key;
+  vtm_delaunay::hilbert_keys(centroid.data(), nt, key);
   std::vector<uint32_t> order(nt);
-  for (size_t k = 0; k < nt; ++k) order[k] = keyed[k].second;
+  for (size_t f = 0; f < nt; ++f) order[f] = uint32_t(f);
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return key[a] != key[b] ? key[a] < key[b] : a < b; });
   return order;
 }
 
