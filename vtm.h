@@ -199,7 +199,7 @@ struct Options {
   // open sheet) is refused.
   bool repair = false;
   // Memory cap of the sizing grid, in nodes (about 20 bytes each while the
-  // fast marching runs). The grid has about 16 nodes per vertex of the
+  // fast marching runs). The grid has about 8 nodes per vertex of the
   // budget (at least 48^3), never more than this.
   size_t max_grid_nodes = size_t(1) << 25;
   // The memory vtm::mesh may use, in bytes. A vertex count whose estimated

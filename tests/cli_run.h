@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include <sys/wait.h>
@@ -46,11 +48,33 @@ inline RunResult run_vtm(const std::string& args) {
   return run_command(vtm_bin() + " " + args + " 2>&1");
 }
 
-// A fresh temporary directory for one test, removed by the OS's tmp policy.
+// The temporary directories a test binary made, removed with everything in
+// them when it exits (kept with VTM_KEEP_TEST_DIRS=1, to look at a failure).
+// Only by the process that made them: a forked child exits without
+// touching them.
+struct TempDirs {
+  pid_t owner = getpid();
+  std::vector<std::string> made;
+  ~TempDirs() {
+    const char* keep = std::getenv("VTM_KEEP_TEST_DIRS");
+    if (getpid() != owner || (keep && *keep == '1')) return;
+    std::error_code ignored;
+    for (const std::string& d : made) std::filesystem::remove_all(d, ignored);
+  }
+};
+inline TempDirs& temp_dirs() {
+  static TempDirs dirs;
+  return dirs;
+}
+
+// A fresh temporary directory for one test, removed when the test binary
+// exits (see TempDirs).
 inline std::string temp_dir(const std::string& tag) {
   std::string tmpl = "/tmp/vtm_test_" + tag + "_XXXXXX";
   char* dir = mkdtemp(&tmpl[0]);
-  return dir ? std::string(dir) : std::string("/tmp");
+  if (!dir) return "/tmp";
+  temp_dirs().made.push_back(dir);
+  return dir;
 }
 
 inline void write_file(const std::string& path, const std::string& text) {

@@ -183,11 +183,18 @@ TEST_CASE(
   }
   CHECK(moved_on_surface > 0);
 
-  // Deterministic: the same input gives the same output, bit for bit.
-  vtm::TetMesh again = delaunay;
-  vtm::improve_mesh(again, freedom, &tree);
-  CHECK(again.tets == m.tets);
-  CHECK(again.points == m.points);
+  // Deterministic: the same input gives the same output, bit for bit, on
+  // any thread count (the smoothing moves the vertices of one colour at a
+  // time, each colour on all threads).
+  for (int threads : {1, 2, 3}) {
+    CAPTURE(threads);
+    vtm::TetMesh again = delaunay;
+    vtm::ImproveOptions io;
+    io.threads = threads;
+    vtm::improve_mesh(again, freedom, &tree, io);
+    CHECK(again.tets == m.tets);
+    CHECK(again.points == m.points);
+  }
 
   // Through vtm::mesh: on by default, reported, and the same as improving
   // the Delaunay mesh (up to the crease / corner kinds the torus lacks).

@@ -4,6 +4,7 @@
 // offending element; and the exact triangle-pair tests behind it.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -199,6 +200,55 @@ TEST_CASE("self-intersections are refused unless allowed") {
       dent.points[3 * i + 2] = 0.0;
     }
   CHECK(contains(refusal(dent), "self-intersection"));
+}
+
+TEST_CASE("self-intersections: the first pair in triangle order is named, on any thread count") {
+  // Four spheres of 5,120 triangles; the last two cross. The test runs in
+  // runs of 4,096 triangles on the threads: the third sphere's triangles
+  // fall in two runs, which both find pairs.
+  vtm::Surface four =
+      vtm::merge_surfaces({vtm::make_sphere(1.0, 4), translated(vtm::make_sphere(1.0, 4), 5, 0, 0),
+                           translated(vtm::make_sphere(1.0, 4), 10, 0, 0),
+                           translated(vtm::make_sphere(1.0, 4), 10.9, 0.3, 0.2)});
+  const size_t nt = four.num_triangles(), per = nt / 4;
+  REQUIRE(nt == 4 * 5120);
+  // The first pair (i, j > i) by brute force: boxes, then the exact test
+  // (spheres share no vertex; triangles of one sphere never cross).
+  auto corner = [&](size_t t, int c) {
+    return &four.points[3 * size_t(four.triangles[3 * t + c])];
+  };
+  auto boxes_meet = [&](size_t a, size_t b) {
+    for (int k = 0; k < 3; ++k) {
+      const double alo = std::min({corner(a, 0)[k], corner(a, 1)[k], corner(a, 2)[k]});
+      const double ahi = std::max({corner(a, 0)[k], corner(a, 1)[k], corner(a, 2)[k]});
+      const double blo = std::min({corner(b, 0)[k], corner(b, 1)[k], corner(b, 2)[k]});
+      const double bhi = std::max({corner(b, 0)[k], corner(b, 1)[k], corner(b, 2)[k]});
+      if (ahi < blo || bhi < alo) return false;
+    }
+    return true;
+  };
+  size_t first_i = nt, first_j = nt;
+  for (size_t i = 0; i < nt && first_i == nt; ++i)
+    for (size_t j = (i / per + 1) * per; j < nt; ++j)
+      if (boxes_meet(i, j) &&
+          vtm::surface_check_detail::triangles_intersect(
+              corner(i, 0), corner(i, 1), corner(i, 2), corner(j, 0), corner(j, 1), corner(j, 2))) {
+        first_i = i;
+        first_j = j;
+        break;
+      }
+  REQUIRE(first_i >= 2 * per);
+  REQUIRE(first_i < 3 * per);
+  const std::string named = "self-intersection: triangle " + std::to_string(first_i) + " ";
+  const std::string other = " and triangle " + std::to_string(first_j) + " ";
+  for (int threads : {1, 2, 3, 0}) {
+    CAPTURE(threads);
+    vtm::SurfaceCheckOptions o;
+    o.threads = threads;
+    const std::string msg = refusal(four, o);
+    CHECK(msg.rfind(named, 0) == 0);
+    CHECK(contains(msg, other));
+  }
 }
 
 TEST_CASE("zero-area triangle") {

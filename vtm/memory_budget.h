@@ -11,8 +11,9 @@ namespace vtm {
 // The estimated peak of a run: per vertex of the budget, per node of the
 // sizing grid and per input triangle, plus a fixed part. Measured on
 // bunny00 (K = 1, /usr/bin/time -v): 121 MB at 20K vertices, 202 MB at 50K,
-// i.e. 2.7 KB per vertex with the grid's 16 nodes per vertex; 2.1 KB at
-// 10^6 vertices (README, "Cost at scale"). The figures below round up.
+// i.e. 2.7 KB per vertex with the grid's 16 nodes per vertex then (8 now,
+// which the grid term follows); 2.0 KB at 10^6 vertices (1.97 GB with 8,
+// README, "Cost at scale"). The figures below round up.
 struct MemoryEstimate {
   static constexpr double kBytesPerVertex = 4096;
   static constexpr double kBytesPerGridNode = 24;

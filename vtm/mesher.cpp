@@ -35,8 +35,14 @@ namespace mesher_detail {
 // Nodes of the sizing grid per requested vertex: enough for the error
 // diffusion to spread points smoothly, with a floor and a memory cap (the
 // fast marching needs about 20 bytes per node). 32 gave the same mean
-// quality (bunny00, 49K and 100K vertices, K = 1) for twice the sizing time.
-constexpr size_t kGridNodesPerVertex = 16;
+// quality as 16 (bunny00, 49K and 100K vertices, K = 1) for twice the
+// sizing time; 8 gave a higher one than 16 for half of it (the sweep at
+// 20,000 vertices: mean radius ratio 0.8937 -> 0.8952, higher on 51 of its
+// 82 models and at most 0.001 lower on the others, cheese +0.025; bunny00
+// at 49K 0.8946 -> 0.8956), the field a little smoother between nodes; the
+// volume error grew only on boeing's thin wings, -2.7% -> -3.4%. Below
+// 13,824 vertices the floor rules.
+constexpr size_t kGridNodesPerVertex = 8;
 constexpr size_t kGridMinNodes = 48 * 48 * 48;
 
 // The budget after the extraction: when it dropped more than this share of
@@ -338,6 +344,7 @@ Domain prepare_domain(const Surface& input, const Options& options, MeshInfo& in
   d.surface = input;
   SurfaceCheckOptions check;
   check.allow_self_intersections = options.allow_self_intersections;
+  check.threads = options.threads;
   try {
     d.report = check_surface(d.surface, check);
   } catch (const Error& e) {
@@ -789,6 +796,7 @@ void improve_stage(const MeshContext& c, const std::vector<uint32_t>& source,
   std::vector<VertexFreedom> freedom = improvement_freedom(result, source, kinds);
   ImproveOptions io;
   io.cancel = c.tracker.cancel();
+  io.threads = c.options.threads;
   poll(io.cancel);
   const ImproveStats is = improve_mesh(result, freedom, &tree, io);
   info.improve_flips = is.flips;

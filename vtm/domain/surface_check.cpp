@@ -3,6 +3,7 @@
 #include "surface_check.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include "aabb_tree.h"
 #include "inside.h"
 #include "../util/format.h"
+#include "../util/parallel.h"
 
 namespace vtm {
 
@@ -426,26 +428,48 @@ bool triangles_meet(const CheckState& st, size_t i, size_t j) {
 }
 
 // Refuses self-intersections, exact, with candidates from the box
-// tree; the first pair (i, j > i) in triangle order is named.
-void refuse_self_intersections(const CheckState& st) {
-  std::vector<uint32_t> cand;
-  for (size_t i = 0; i < st.num_triangles(); ++i) {
-    const uint32_t* ti = &st.tri[3 * i];
-    double lo[3], hi[3];
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min({st.point(ti[0])[k], st.point(ti[1])[k], st.point(ti[2])[k]});
-      hi[k] = std::max({st.point(ti[0])[k], st.point(ti[1])[k], st.point(ti[2])[k]});
+// tree; the first pair (i, j > i) in triangle order is named. On all
+// threads, in runs of triangles: the earliest run with a pair has the
+// first one, whatever the thread count, and a run stops once an earlier
+// one has found a pair.
+void refuse_self_intersections(const CheckState& st, unsigned threads) {
+  const size_t nt = st.num_triangles();
+  constexpr size_t kNoPair = ~size_t(0);
+  std::atomic<size_t> first_i{kNoPair};
+  std::vector<std::pair<size_t, uint32_t>> found;  // per run: its first pair
+  const size_t runs = std::max<size_t>(1, std::min<size_t>(64, nt / 4096));
+  found.assign(runs, {kNoPair, 0});
+  parallel_for(runs, threads, 1, [&](size_t begin, size_t end) {
+    std::vector<uint32_t> cand;
+    for (size_t r = begin; r < end; ++r) {
+      for (size_t i = nt * r / runs; i < nt * (r + 1) / runs; ++i) {
+        if (i > first_i.load(std::memory_order_relaxed)) break;
+        const uint32_t* ti = &st.tri[3 * i];
+        double lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) {
+          lo[k] = std::min({st.point(ti[0])[k], st.point(ti[1])[k], st.point(ti[2])[k]});
+          hi[k] = std::max({st.point(ti[0])[k], st.point(ti[1])[k], st.point(ti[2])[k]});
+        }
+        cand.clear();
+        st.tree.for_each_in_box(lo, hi, [&](uint32_t j, const double*) {
+          if (j > i) cand.push_back(j);
+        });
+        std::sort(cand.begin(), cand.end());
+        const auto hit = std::find_if(cand.begin(), cand.end(),
+                                      [&](uint32_t j) { return triangles_meet(st, i, j); });
+        if (hit == cand.end()) continue;
+        found[r] = {i, *hit};
+        size_t seen = first_i.load(std::memory_order_relaxed);
+        while (i < seen && !first_i.compare_exchange_weak(seen, i, std::memory_order_relaxed)) {
+        }
+        break;
+      }
     }
-    cand.clear();
-    st.tree.for_each_in_box(lo, hi, [&](uint32_t j, const double*) {
-      if (j > i) cand.push_back(j);
-    });
-    std::sort(cand.begin(), cand.end());
-    for (uint32_t j : cand)
-      if (triangles_meet(st, i, j))
-        throw bad_input("self-intersection: " + st.tri_name(i) + " and " + st.tri_name(j) +
-                        " intersect");
-  }
+  });
+  for (const auto& [i, j] : found)
+    if (i != kNoPair)
+      throw bad_input("self-intersection: " + st.tri_name(i) + " and " + st.tri_name(j) +
+                      " intersect");
 }
 
 // The nesting depth of each shell (st.depth): exact ray parity from
@@ -607,7 +631,8 @@ SurfaceReport check_surface(Surface& s, const SurfaceCheckOptions& options) {
     refuse_nonmanifold_vertices(st);
     orient_consistently(st);
     st.tree.build(st.pts.data(), st.num_vertices(), st.tri.data(), st.num_triangles());
-    if (!options.allow_self_intersections) refuse_self_intersections(st);
+    if (!options.allow_self_intersections)
+      refuse_self_intersections(st, threads_or_all(options.threads));
   } catch (const Error& e) {
     throw Error(e.code(), e.what() + std::string(kRepairHint));
   }

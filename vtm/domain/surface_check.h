@@ -40,6 +40,9 @@ struct SurfaceCheckOptions {
   // Skip the self-intersection test, at the user's own risk: the mesher's
   // inside/outside answers are meaningless where the surface crosses itself.
   bool allow_self_intersections = false;
+  // Threads of the self-intersection test (0: the hardware's, at most 8);
+  // the answer, and the pair a refusal names, do not depend on it.
+  int threads = 0;
 };
 
 struct SurfaceShell {

@@ -29,25 +29,54 @@ class ManifoldRepair {
       : dt_(dt), keep_(keep), stats_(stats), queued_(dt.num_vertices(), 0) {}
 
   // cancel, if given, is polled every few thousand vertices (may throw).
+  //
+  // The work is a stack that starts with every vertex, 0 on the bottom.
+  // Its initial part is kept implicit, as the vertices below initial_ (all
+  // still queued): most of them have their tets all kept or all dropped
+  // (every vertex away from the boundary) and fix() would only gather
+  // their ring to find nothing. A vertex is worth a look only if it is on
+  // a facet between a kept and a dropped tet (suspect_), at the start or
+  // since a flip changed its tets; the others are skipped, as fix() would
+  // return false on them. Same flips in the same order as with the whole
+  // stack; the ring gathering was most of the extraction's time (bunny00
+  // at 49K: the extraction took 0.45-0.51 s, now 0.32 s).
   void run(const Canceller* cancel) {
-    for (uint32_t v = 0; v < uint32_t(dt_.num_vertices()); ++v) push(v);
+    const size_t n = dt_.num_vertices();
+    mark_suspects();
+    initial_ = uint32_t(n);
     // Each flip merges two groups around a vertex or an edge; the cap only
     // guards against a cycle that the merging argument says cannot happen.
-    size_t budget = 20 * dt_.num_vertices() + 1000;
-    while (!work_.empty() && budget-- > 0) {
-      if ((budget & 4095) == 0) poll(cancel);
-      const uint32_t v = work_.back();
-      work_.pop_back();
-      queued_[v] = 0;
+    size_t budget = 20 * n + 1000;
+    while (budget > 0) {
+      uint32_t v;
+      if (!work_.empty()) {
+        v = work_.back();
+        work_.pop_back();
+        queued_[v] = 0;
+      } else if (initial_ > 0) {
+        v = --initial_;
+        if (!suspect_[v]) {  // uniform: fix(v) would flip nothing
+          --budget;
+          continue;
+        }
+      } else {
+        return;
+      }
+      if ((--budget & 4095) == 0) poll(cancel);
       if (fix(v)) push(v);
     }
-    if (work_.empty()) return;
+    if (work_.empty() && initial_ == 0) return;
     // It cycled after all (seen on domains of `--repair` with sheets
     // thinner than the tets): from here on only kept tets are dropped, the
     // smallest group at each fault, so the kept set shrinks at every flip
-    // and the loop ends.
+    // and the loop ends. The implicit part of the stack made explicit first.
+    std::vector<uint32_t> stack(initial_);
+    for (uint32_t v = 0; v < initial_; ++v) stack[v] = v, queued_[v] = 1;
+    stack.insert(stack.end(), work_.begin(), work_.end());
+    work_.swap(stack);
+    initial_ = 0;
     remove_only_ = true;
-    for (uint32_t v = 0; v < uint32_t(dt_.num_vertices()); ++v) push(v);
+    for (uint32_t v = 0; v < uint32_t(n); ++v) push(v);
     for (size_t step = 0; !work_.empty(); ++step) {
       if ((step & 4095) == 0) poll(cancel);
       const uint32_t v = work_.back();
@@ -58,8 +87,30 @@ class ManifoldRepair {
   }
 
  private:
+  // The vertices of the facets between a kept and a dropped tet: the only
+  // ones whose tets are not all kept or all dropped (the tets around a
+  // vertex are connected through the facets holding it).
+  void mark_suspects() {
+    suspect_.assign(dt_.num_vertices(), 0);
+    const uint32_t slots = uint32_t(dt_.num_tet_slots());
+    for (uint32_t t = 0; t < slots; ++t) {
+      if (dt_.is_free(t)) continue;
+      for (int f = 0; f < 4; ++f) {
+        if (keep_[dt_.tet_neighbor(t, f)] == keep_[t]) continue;
+        for (int k = 0; k < 4; ++k) {
+          const uint32_t w = dt_.tet_vertex(t, k);
+          if (k != f && w != kInfinite) suspect_[w] = 1;
+        }
+      }
+    }
+  }
   void push(uint32_t v) {
-    if (v == kInfinite || queued_[v]) return;
+    if (v == kInfinite) return;
+    if (v < initial_) {  // still queued from the start; its tets changed
+      suspect_[v] = 1;
+      return;
+    }
+    if (queued_[v]) return;
     queued_[v] = 1;
     work_.push_back(v);
   }
@@ -200,7 +251,8 @@ class ManifoldRepair {
   const Delaunay& dt_;
   std::vector<uint8_t>& keep_;
   ExtractStats& stats_;
-  std::vector<uint8_t> queued_;
+  std::vector<uint8_t> queued_, suspect_;
+  uint32_t initial_ = 0;  // vertices below it: the start's stack, still queued
   std::vector<uint32_t> work_, ring_, cycle_;
   std::vector<int> label_;
 };

@@ -8,6 +8,7 @@
 
 #include "../../delaunay/predicates.h"
 #include "../report/quality.h"
+#include "../util/parallel.h"
 
 namespace vtm {
 
@@ -55,10 +56,12 @@ class Improver {
     const size_t nt = tets_.size() / 4;
     refs_ = mesh.tet_refs.size() == nt ? mesh.tet_refs : std::vector<int>(nt, 0);
     quality_.resize(nt);
-    for (size_t t = 0; t < nt; ++t) {
-      if ((t & 65535) == 0) poll(options_.cancel);
-      quality_[t] = tet_quality(&tets_[4 * t]);
-    }
+    parallel_for(nt, threads_or_all(options_.threads), 16384, [&](size_t begin, size_t end) {
+      for (size_t t = begin; t < end; ++t) {
+        if ((t & 65535) == 0) poll(options_.cancel);
+        quality_[t] = tet_quality(&tets_[4 * t]);
+      }
+    });
     dead_.assign(nt, 0);
     // Boundary triangles around each vertex, for the surface normals.
     vertex_rows(mesh.triangles, 3, nv_, tri_first_, tri_of_);
@@ -292,18 +295,64 @@ class Improver {
 
   // ---- smoothing ---------------------------------------------------------
 
-  // One sweep over the touched free vertices, in index order. A vertex
-  // that moves touches its tets' vertices for the next sweep: only their
-  // stars have changed.
+  // Colours the free vertices so that no two of a colour share a tet:
+  // greedily in index order, each the smallest colour none of its smaller
+  // neighbours has. The vertices of one colour then move independently,
+  // each reading only vertices of other colours and writing only its own
+  // point and the radius ratios of its own tets. Into colour_first_ /
+  // by_colour_: the vertices of colour c, in index order, are
+  // by_colour_[colour_first_[c] .. colour_first_[c + 1]).
+  void colour_free_vertices() {
+    constexpr uint32_t kNoColour = kNoVertex;
+    std::vector<uint32_t> colour(nv_, kNoColour), used;
+    uint32_t colours = 0;
+    for (uint32_t v = 0; v < nv_; ++v) {
+      if (freedom_[v] == VertexFreedom::fixed || first_[v] == first_[v + 1]) continue;
+      for (uint32_t i = first_[v]; i < first_[v + 1]; ++i)
+        for (int m = 0; m < 4; ++m) {
+          const uint32_t c = colour[tets_[4 * size_t(incident_[i]) + m]];
+          if (c != kNoColour) used[c] = v;
+        }
+      uint32_t c = 0;
+      while (c < colours && used[c] == v) ++c;
+      if (c == colours) used.push_back(kNoVertex), ++colours;
+      colour[v] = c;
+    }
+    colour_first_.assign(colours + 1, 0);
+    for (uint32_t v = 0; v < nv_; ++v)
+      if (colour[v] != kNoColour) ++colour_first_[colour[v] + 1];
+    for (uint32_t c = 0; c < colours; ++c) colour_first_[c + 1] += colour_first_[c];
+    by_colour_.resize(colour_first_[colours]);
+    std::vector<uint32_t> fill(colour_first_.begin(), colour_first_.end() - 1);
+    for (uint32_t v = 0; v < nv_; ++v)
+      if (colour[v] != kNoColour) by_colour_[fill[colour[v]]++] = v;
+  }
+
+  // One sweep over the touched free vertices, colour by colour (on all
+  // threads; the same moves on any count). A vertex that moves touches its
+  // tets' vertices for the next sweep: only their stars have changed.
   size_t smoothing_pass() {
+    const bool recolour = tets_changed_ || colour_first_.empty();
     update_incidence();
+    if (recolour) colour_free_vertices();
+    std::vector<uint8_t> moved(nv_, 0);
+    const unsigned threads = threads_or_all(options_.threads);
+    for (size_t c = 0; c + 1 < colour_first_.size(); ++c) {
+      const uint32_t* members = by_colour_.data() + colour_first_[c];
+      const size_t count = colour_first_[c + 1] - colour_first_[c];
+      parallel_for(count, threads, 512, [&](size_t begin, size_t end) {
+        std::vector<double> scratch;
+        for (size_t i = begin; i < end; ++i) {
+          if ((i & 1023) == 0) poll(options_.cancel);
+          const uint32_t v = members[i];
+          if (touched_[v]) moved[v] = smooth_vertex(v, scratch);
+        }
+      });
+    }
     std::vector<uint8_t> next(nv_, 0);
     size_t moves = 0;
     for (uint32_t v = 0; v < nv_; ++v) {
-      if ((v & 1023) == 0) poll(options_.cancel);
-      if (!touched_[v] || freedom_[v] == VertexFreedom::fixed || first_[v] == first_[v + 1])
-        continue;
-      if (!smooth_vertex(v)) continue;
+      if (!moved[v]) continue;
       ++moves;
       for (uint32_t i = first_[v]; i < first_[v + 1]; ++i)
         for (int m = 0; m < 4; ++m) next[tets_[4 * size_t(incident_[i]) + m]] = 1;
@@ -313,17 +362,17 @@ class Improver {
   }
 
   // The sum and the minimum of the radius ratios of v's tets as the points
-  // stand, each kept in star_rr_; false if one of them is not positively
+  // stand, each kept in star_rr; false if one of them is not positively
   // oriented.
-  bool star_quality(uint32_t v, double* sum, double* min) {
+  bool star_quality(uint32_t v, double* sum, double* min, std::vector<double>& star_rr) const {
     *sum = 0;
     *min = 1;
-    star_rr_.clear();
+    star_rr.clear();
     for (uint32_t i = first_[v]; i < first_[v + 1]; ++i) {
       const uint32_t* q = &tets_[4 * size_t(incident_[i])];
       if (!positive(q[0], q[1], q[2], q[3])) return false;
       const double r = tet_quality(q);
-      star_rr_.push_back(r);
+      star_rr.push_back(r);
       *sum += r;
       *min = std::min(*min, r);
     }
@@ -342,7 +391,8 @@ class Improver {
     return sum;
   }
 
-  bool smooth_vertex(uint32_t v) {
+  // star_rr: scratch, the radius ratios of a trial position's tets.
+  bool smooth_vertex(uint32_t v, std::vector<double>& star_rr) {
     double* x = &points_[3 * size_t(v)];
     const double start[3] = {x[0], x[1], x[2]};
     double sum0 = 0, min0 = 1;
@@ -391,9 +441,9 @@ class Improver {
         std::copy(c.point, c.point + 3, x);
       }
       double sum, min;
-      if (star_quality(v, &sum, &min) && sum > sum0 && min >= min0) {
+      if (star_quality(v, &sum, &min, star_rr) && sum > sum0 && min >= min0) {
         for (uint32_t i = first_[v]; i < first_[v + 1]; ++i)
-          quality_[incident_[i]] = star_rr_[i - first_[v]];
+          quality_[incident_[i]] = star_rr[i - first_[v]];
         return true;
       }
     }
@@ -410,12 +460,12 @@ class Improver {
   std::vector<uint32_t> tets_;
   std::vector<int> refs_;
   std::vector<double> quality_;
-  std::vector<double> star_rr_;  // star_quality's radius ratios, in incidence order
   std::vector<uint8_t> dead_;
-  std::vector<uint8_t> touched_;              // per vertex: a candidate of the next sweep
-  std::vector<uint32_t> first_, incident_;    // vertex -> live tets
-  bool tets_changed_ = true;                  // first_ / incident_ out of date
-  std::vector<uint32_t> tri_first_, tri_of_;  // vertex -> boundary triangles
+  std::vector<uint8_t> touched_;                    // per vertex: a candidate of the next sweep
+  std::vector<uint32_t> first_, incident_;          // vertex -> live tets
+  std::vector<uint32_t> colour_first_, by_colour_;  // free vertices by colour
+  bool tets_changed_ = true;                        // first_ / incident_ out of date
+  std::vector<uint32_t> tri_first_, tri_of_;        // vertex -> boundary triangles
 };
 
 }  // namespace improve_detail

@@ -17,17 +17,20 @@
 //    touches, so that is the score; no new tet may be worse than the worst
 //    old one, and every new tet must be positively oriented (exact test).
 //
-//  - Smoothing. Each free vertex, in index order, takes a step up the
-//    gradient of the sum of its tets' radius ratios, found by central
-//    differences; a line search halves the step until the sum rises, the
-//    worst of its tets does not get worse and all stay positively oriented
-//    (exact test). A vertex on the surface steps in its tangent plane and is
-//    then put back on the input surface (closest point), so the boundary
-//    keeps approximating it; crease and corner vertices do not move.
+//  - Smoothing. Each free vertex takes a step up the gradient of the sum of
+//    its tets' radius ratios, found by forward differences; a line search
+//    halves the step until the sum rises, the worst of its tets does not get
+//    worse and all stay positively oriented (exact test). A vertex on the
+//    surface steps in its tangent plane and is then put back on the input
+//    surface (closest point), so the boundary keeps approximating it;
+//    crease and corner vertices do not move.
 //
 // The boundary triangles do not change (only interior edges are removed),
-// the vertex set does not change, and the work is sequential in a fixed
-// order: the result is deterministic.
+// the vertex set does not change. The edge removals run in a fixed order;
+// the smoothing moves the free vertices colour by colour (a greedy colouring
+// in index order, no two vertices of a colour sharing a tet), the vertices of
+// one colour on all threads: each reads only vertices of other colours, so
+// the result is deterministic and the same on any thread count.
 #pragma once
 
 #include <cstddef>
@@ -53,6 +56,7 @@ struct ImproveOptions {
   int smoothing_passes = 2;           // smoothing sweeps per round
   int max_ring = 7;                   // largest edge degree tried for edge removal
   const Canceller* cancel = nullptr;  // polled during the sweeps (may throw)
+  int threads = 1;  // of the passes over all tets (0: the hardware's); same result on any
 };
 
 struct ImproveStats {
